@@ -1,0 +1,130 @@
+"""The ``sphkit`` command line: scenes, plan, simulate."""
+from __future__ import annotations
+
+import sys
+import time
+
+import click
+
+from .scene import SceneError, builtin_scenes, load_scene
+
+
+def _load(scene, sets):
+    try:
+        return load_scene(scene, list(sets))
+    except SceneError as exc:
+        click.echo(f"error: {exc}", err=True)
+        sys.exit(2)
+
+
+@click.group()
+@click.version_option(package_name="sphkit")
+def main():
+    """sphkit: weakly-compressible SPH (Manenti et al.), from scene files."""
+
+
+@main.command()
+def scenes():
+    """List the built-in scenes."""
+    import tomllib
+    for name, path in builtin_scenes().items():
+        desc = tomllib.loads(path.read_text()).get("description", "")
+        click.echo(f"{name:24s} {desc}")
+
+
+@main.command()
+@click.argument("scene")
+@click.option("--set", "sets", multiple=True, metavar="KEY=VALUE", help="Override a scene value.")
+@click.option("--json", "as_json", is_flag=True, help="Print the plan as JSON.")
+def plan(scene, sets, as_json):
+    """Print the plan of SCENE (a .toml file or a built-in name) without running it."""
+    from .plan import assemble
+    s = _load(scene, sets)
+    try:
+        p = assemble(s)
+    except (SceneError, ValueError) as exc:
+        click.echo(f"error: {s.source}: {exc}", err=True)
+        sys.exit(2)
+    click.echo(p.to_json() if as_json else str(p))
+
+
+class _Progress:
+    """A rich progress bar on a terminal; plain log lines every few seconds otherwise."""
+
+    def __init__(self, t_end):
+        self.t_end = t_end
+        self.tty = sys.stdout.isatty()
+        self.t0 = time.perf_counter()
+        self.last = 0.0
+        self.bar = None
+        if self.tty:
+            from rich.progress import (BarColumn, Progress, TextColumn, TimeElapsedColumn,
+                                       TimeRemainingColumn)
+            self.bar = Progress(TextColumn("t = {task.fields[t]:.4g} s"), BarColumn(),
+                                TextColumn("{task.fields[rate]:.0f} steps/s"),
+                                TextColumn("dt {task.fields[dt]:.2e} ({task.fields[lim]})"),
+                                TimeElapsedColumn(), TextColumn("ETA"), TimeRemainingColumn())
+            self.task = self.bar.add_task("run", total=t_end, t=0.0, rate=0.0, dt=0.0, lim="")
+            self.bar.start()
+
+    def __call__(self, t, t_end, steps, dt, limit):
+        now = time.perf_counter()
+        rate = steps / max(now - self.t0, 1e-9)
+        if self.bar is not None:
+            if now - self.last > 0.1:
+                self.bar.update(self.task, completed=t, t=t, rate=rate, dt=dt, lim=limit)
+                self.last = now
+        elif now - self.last > 5.0:
+            eta = (t_end - t) / max(t, 1e-30) * (now - self.t0)
+            click.echo(f"t = {t:.5g}/{t_end:.5g} s  step {steps}  {rate:.0f} steps/s  "
+                       f"dt = {dt:.3e} s ({limit})  ETA {eta:.0f} s")
+            self.last = now
+
+    def close(self):
+        if self.bar is not None:
+            self.bar.stop()
+
+
+@main.command()
+@click.argument("scene")
+@click.option("--out", "out", type=click.Path(file_okay=False), default=None,
+              help="Result folder (default: runs/<scene name>).")
+@click.option("--t-end", type=float, default=None, help="End time [s] (overrides the scene).")
+@click.option("--set", "sets", multiple=True, metavar="KEY=VALUE",
+              help="Override a scene value, e.g. --set numerics.dx=0.01 (repeatable).")
+@click.option("--resume", is_flag=True, help="Continue an interrupted run from its checkpoint.")
+@click.option("--force", is_flag=True, help="Replace an existing result in --out.")
+def simulate(scene, out, t_end, sets, resume, force):
+    """Run SCENE (a .toml file or a built-in name) and write OUT/run.vtkhdf."""
+    from .runner import Runner
+    from .solver import SimulationError
+    s = _load(scene, sets)
+    out = out or f"runs/{s.name}"
+    if t_end is not None and t_end <= 0:
+        click.echo(f"error: --t-end: expected a time > 0, got {t_end}", err=True)
+        sys.exit(2)
+    try:
+        runner = Runner(s, out, t_end=t_end, resume=resume, overwrite=force)
+    except (SceneError, ValueError, FileExistsError, FileNotFoundError) as exc:
+        click.echo(f"error: {exc}", err=True)
+        sys.exit(2)
+    sim = runner.sim
+    click.echo(f"{s.name}: {sim.n_fluid} fluid + {sim.n - sim.n_fluid} wall particles, "
+               f"t_end = {runner.t_end:g} s -> {runner.run_path}")
+    progress = _Progress(runner.t_end)
+    runner.progress = progress
+    try:
+        summary = runner.run()
+    except SimulationError as exc:
+        progress.close()
+        click.echo(f"error: the simulation became unstable: {exc}", err=True)
+        sys.exit(3)
+    progress.close()
+    click.echo(f"done: {summary.steps} steps, {summary.frames} frames in {summary.wall_seconds:.1f} s "
+               f"({summary.compile_seconds:.1f} s to the first step, "
+               f"{summary.particle_steps_per_second:.3g} particle-steps/s)")
+    click.echo(f"result: {summary.path}  (open it in ParaView >= 5.12, or read it with sphkit.io.open_run)")
+
+
+if __name__ == "__main__":
+    main()

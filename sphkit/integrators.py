@@ -1,0 +1,89 @@
+"""Time integrators and the adaptive time step.
+
+Both act on the fluid rows of the state and call ``sim.evaluate(dt)`` for rates.
+
+Time step (Monaghan 1992; Morris et al. 1997 for the viscous limit), each a minimum over
+fluid particles:
+
+    dt_cfl   = C h / max(c_i + |v_i|)
+    dt_force = 0.25 sqrt(h / max |a_i|)
+    dt_visc  = 0.125 h^2 / max(mu_i / rho_i)
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+def time_step_limits(sim) -> dict[str, float]:
+    F, R, n, h = sim.F, sim.R, sim.n_fluid, sim.plan.h
+    speed = np.sqrt(np.einsum("ij,ij->i", F.v[:n], F.v[:n]))
+    limits = {"cfl": sim.plan.scene.cfl * h / float(np.max(F.c[:n] + speed))}
+    a = float(np.sqrt(np.max(np.einsum("ij,ij->i", R.dv[:n], R.dv[:n]))))
+    if a > 0:
+        limits["force"] = 0.25 * np.sqrt(h / a)
+    if len(F.mu):
+        nu = float(np.max(F.mu[:n] / F.rho[:n]))
+        if nu > 0:
+            limits["viscous"] = 0.125 * h * h / nu
+    return limits
+
+
+@dataclass(frozen=True, kw_only=True)
+class ForwardEuler:
+    """The paper's first-order explicit scheme (semi-implicit Euler):
+
+        v^{n+1} = v^n + dt a^n,  x^{n+1} = x^n + dt (v^{n+1} + dv_xsph),
+        rho^{n+1} = rho^n + dt drho^n,  e^{n+1} = e^n + dt de^n.
+    One rate evaluation per step."""
+
+    name = "euler"
+    evaluations = 1
+
+    def step(self, sim, dt_max: float) -> float:
+        F, R, n = sim.F, sim.R, sim.n_fluid
+        sim.evaluate()
+        dt = min(sim.time_step(), dt_max)
+        F.v[:n] += dt * R.dv[:n]
+        F.x[:n] += dt * (F.v[:n] + R.xsph[:n] if len(R.xsph) else F.v[:n])
+        F.rho[:n] += dt * R.drho[:n]
+        if len(F.e):
+            F.e[:n] += dt * R.de[:n]
+        return dt
+
+
+@dataclass(frozen=True, kw_only=True)
+class Symplectic:
+    """Second-order symplectic predictor-corrector (Monaghan 2005; Kajtar & Monaghan 2008):
+
+        half step:  v* = v + dt/2 a(n),  x* = x + dt/2 v,  rho* = rho + dt/2 drho(n)
+        full step:  v' = v + dt a(*),    x' = x + dt (v + v')/2,  rho' = rho + dt drho(*)
+    (plus XSPH and energy the same way). Two rate evaluations per step."""
+
+    name = "symplectic"
+    evaluations = 2
+
+    def step(self, sim, dt_max: float) -> float:
+        F, R, n = sim.F, sim.R, sim.n_fluid
+        sim.evaluate()
+        dt = min(sim.time_step(), dt_max)
+        x0, v0, rho0 = F.x[:n].copy(), F.v[:n].copy(), F.rho[:n].copy()
+        e0 = F.e[:n].copy() if len(F.e) else None
+        adv = v0 + R.xsph[:n] if len(R.xsph) else v0
+        F.v[:n] += 0.5 * dt * R.dv[:n]
+        F.x[:n] += 0.5 * dt * adv
+        F.rho[:n] += 0.5 * dt * R.drho[:n]
+        if e0 is not None:
+            F.e[:n] += 0.5 * dt * R.de[:n]
+        sim.evaluate()
+        F.v[:n] = v0 + dt * R.dv[:n]
+        adv = 0.5 * (v0 + F.v[:n]) + (R.xsph[:n] if len(R.xsph) else 0.0)
+        F.x[:n] = x0 + dt * adv
+        F.rho[:n] = rho0 + dt * R.drho[:n]
+        if e0 is not None:
+            F.e[:n] = e0 + dt * R.de[:n]
+        return dt
+
+
+INTEGRATORS = {"euler": ForwardEuler, "symplectic": Symplectic}

@@ -1,0 +1,19 @@
+"""Input/output: the run's results file (VTKHDF), its reader, and checkpoints.
+
+* ``RunWriter`` (``vtkhdf``): one ``run.vtkhdf`` per run, VTKHDF temporal PolyData readable
+  by ParaView >= 5.12 and ``vtkHDFReader``, plus a ``/sphkit`` group (scene, plan, units,
+  per-frame time/dt/step, run totals, gauges). Frames whose write returned survive a kill.
+* ``open_run`` / ``Run`` (``reader``): lazy, frame-at-a-time reading, safe while a run writes.
+* ``write_checkpoint`` / ``read_checkpoint`` (``checkpoint``): atomic, exact round trip.
+"""
+from __future__ import annotations
+
+from .checkpoint import CheckpointError, read_checkpoint, write_checkpoint
+from .reader import RUN_FILE, Run, RunFileError, open_run
+from .vtkhdf import FORMAT_VERSION, VTKHDF_VERSION, RunWriter
+
+__all__ = [
+    "RunWriter", "Run", "open_run", "RunFileError", "RUN_FILE",
+    "write_checkpoint", "read_checkpoint", "CheckpointError",
+    "FORMAT_VERSION", "VTKHDF_VERSION",
+]

@@ -1,0 +1,231 @@
+"""Fixed-radius neighbour search: who is within ``radius`` of whom.
+
+Contract (every :class:`NeighbourSearch`): for positions ``x`` (N, D), D in {1, 2, 3},
+[m], and a radius [m], particle ``j`` is a neighbour of ``i`` iff ``j != i`` and the
+squared distance, evaluated in float64 exactly as
+
+    d2 = sum_d (x[i, d] - x[j, d])**2      (d ascending, starting from 0.0)
+
+satisfies ``d2 < radius * radius`` (strict; both products in float64). Duplicate points
+are neighbours of each other.
+The result is a CSR :class:`NeighbourList`; every row is sorted ascending, so the output
+is deterministic, independent of the number of threads and identical between
+:class:`CellList` and the :class:`AllPairs` reference.
+
+Errors: a non-finite coordinate raises ``FloatingPointError`` naming the first bad
+particle; a cell grid larger than ``CellList.max_cells`` raises ``ValueError`` (a
+neighbour is never dropped silently).
+
+The numba loops live in :mod:`sphkit.loops.cells`.
+"""
+from __future__ import annotations
+
+import abc
+import math
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+
+from sphkit.loops import cells
+
+__all__ = ["NeighbourList", "NeighbourSearch", "AllPairs", "CellList"]
+
+# Cells are (1 + _CELL_SLACK) * radius wide. The slack absorbs the rounding of the cell
+# coordinate floor((x - lo) * (1 / h)) (relative error ~3 ulp, i.e. < 7e-16 * n_d cells),
+# so two particles that pass the d2 < radius**2 test always land in the same or adjacent
+# cells as long as a grid dimension has fewer than ~1.5e10 cells; _MAX_CELLS_LIMIT keeps
+# it so.
+_CELL_SLACK = 1e-5
+_MAX_CELLS_LIMIT = 2**33
+_PARALLEL_TRANSPOSE_MIN = 100_000  # pairs; below this, one thread sorts the rows
+
+
+@dataclass(frozen=True, eq=False)
+class NeighbourList:
+    """Neighbours in compressed sparse row form.
+
+    ``offsets``: int64 (N+1,), ``offsets[0] == 0``, non-decreasing.
+    ``index``: int32 (int64 if N >= 2**31), shape (offsets[-1],). The neighbours of
+    particle ``i`` are ``index[offsets[i]:offsets[i+1]]``, sorted ascending, never ``i``.
+    """
+
+    offsets: np.ndarray
+    index: np.ndarray
+
+    def __post_init__(self):
+        if self.offsets.ndim != 1 or self.offsets.size < 1 or self.index.ndim != 1:
+            raise ValueError("NeighbourList needs 1-D offsets (N+1,) and a 1-D index")
+        if self.index.size != self.offsets[-1]:
+            raise ValueError(
+                f"index has {self.index.size} entries but offsets[-1] = {self.offsets[-1]}"
+            )
+
+    @classmethod
+    def empty(cls, n: int) -> "NeighbourList":
+        """A list of ``n`` particles without any neighbour."""
+        return cls(offsets=np.zeros(n + 1, np.int64), index=np.empty(0, _index_dtype(n)))
+
+    def __len__(self) -> int:
+        """Number of particles N (rows), not of pairs."""
+        return self.offsets.size - 1
+
+    @property
+    def n_pairs(self) -> int:
+        """Number of directed pairs (i, j), i.e. ``offsets[-1]``."""
+        return int(self.offsets[-1])
+
+    def counts(self) -> np.ndarray:
+        """Number of neighbours of every particle, int64 (N,)."""
+        return np.diff(self.offsets)
+
+    def neighbours(self, i: int) -> np.ndarray:
+        """Sorted neighbour indices of particle ``i`` (a view into ``index``)."""
+        return self.index[self.offsets[i] : self.offsets[i + 1]]
+
+    def pairs(self) -> set[tuple[int, int]]:
+        """All directed pairs ``(i, j)`` as a set of Python ints (for tests; O(pairs))."""
+        rows = np.repeat(np.arange(len(self), dtype=np.int64), self.counts())
+        return set(zip(rows.tolist(), self.index.tolist()))
+
+
+@dataclass(frozen=True, kw_only=True)
+class NeighbourSearch(abc.ABC):
+    """Abstract fixed-radius neighbour search (contract: module docstring).
+
+    :meth:`build` validates the input and handles the trivial cases; subclasses
+    implement :meth:`_search` for N >= 2 finite particles and ``radius**2 > 0``.
+    """
+
+    def build(self, x: np.ndarray, radius: float) -> NeighbourList:
+        """Neighbour list of positions ``x`` (N, D) [m] for ``radius`` [m] (>= 0).
+
+        ``x`` is converted with ``np.ascontiguousarray(x, dtype=float64)``. Raises
+        ``FloatingPointError`` if a coordinate is NaN or infinite (naming the first such
+        particle) and ``ValueError`` for a bad shape or radius.
+        """
+        x = np.ascontiguousarray(x, dtype=np.float64)
+        if x.ndim != 2 or not 1 <= x.shape[1] <= 3:
+            raise ValueError(f"positions must have shape (N, D) with D in 1..3, got {x.shape}")
+        radius = float(radius)
+        if not radius >= 0.0:
+            raise ValueError(f"radius must be >= 0, got {radius}")
+        bad, lo, hi = cells.bounding_box(x)
+        if bad >= 0:
+            raise FloatingPointError(
+                f"particle {bad} has a non-finite coordinate: x[{bad}] = {x[bad].tolist()}"
+            )
+        n = x.shape[0]
+        r2 = radius * radius
+        if n < 2 or r2 == 0.0:  # no pair, or nothing can satisfy d2 < r2
+            return NeighbourList.empty(n)
+        return self._search(x, radius, r2, lo, hi)
+
+    @abc.abstractmethod
+    def _search(self, x, radius, r2, lo, hi) -> NeighbourList:
+        """Neighbours of finite ``x`` (N >= 2, C-contiguous float64), ``r2 = radius**2 > 0``;
+        ``lo``/``hi`` (D,) are the per-dimension bounds of ``x``."""
+
+
+@dataclass(frozen=True, kw_only=True)
+class AllPairs(NeighbourSearch):
+    """O(N**2) reference: tests every pair (numba, parallel over i). For tests only."""
+
+    def _search(self, x, radius, r2, lo, hi) -> NeighbourList:
+        n = x.shape[0]
+        counts = np.empty(n, np.int64)
+        cells.all_pairs_count(x, r2, counts)
+        offsets = _offsets(counts)
+        index = np.empty(offsets[-1], _index_dtype(n))
+        cells.all_pairs_fill(x, r2, offsets, index)
+        return NeighbourList(offsets=offsets, index=index)
+
+
+@dataclass(frozen=True, kw_only=True)
+class CellList(NeighbourSearch):
+    """Uniform cell grid over the particles' bounding box, cells (1 + 1e-5) * radius wide.
+
+    Each build: bounding box, cell id per particle, counting sort by cell, then two
+    ``prange`` passes over particles (count, fill) scanning the 3**(D-1) strips of
+    adjacent cells, then a transpose that sorts all rows (see :mod:`sphkit.loops.cells`).
+    Cost O(N * candidates + cells); memory O(N + pairs + cells).
+
+    ``max_cells``: largest admissible grid (cells, 8 bytes each). Particles spread wider
+    than that relative to ``radius`` raise ``ValueError``.
+    """
+
+    max_cells: int = 50_000_000
+
+    def __post_init__(self):
+        if not 1 <= self.max_cells <= _MAX_CELLS_LIMIT:
+            raise ValueError(f"max_cells must be in [1, 2**33], got {self.max_cells}")
+
+    def _search(self, x, radius, r2, lo, hi) -> NeighbourList:
+        n, dim = x.shape
+        h = radius * (1.0 + _CELL_SLACK)
+        inv_h = 1.0 / h  # finite: h >= radius > 1e-154 since r2 > 0
+        shape = [1, 1, 1]
+        for d in range(dim):
+            cells_d = (float(hi[d]) - float(lo[d])) * inv_h  # same arithmetic as cell_ids
+            if not math.isfinite(cells_d) or cells_d >= self.max_cells:
+                raise self._too_far(lo, hi, radius, f"dimension {d} alone needs {cells_d:.3g}")
+            shape[d] = math.floor(cells_d) + 1
+        n0, n1, n2 = shape
+        ncells = n0 * n1 * n2
+        if ncells > self.max_cells:
+            raise self._too_far(lo, hi, radius, f"the grid {n0} x {n1} x {n2} needs {ncells}")
+
+        cell = np.empty(n, np.int64)
+        cells.cell_ids(x, lo, inv_h, n0, n1, n2, cell)
+        start = np.empty(ncells + 1, np.int64)
+        order = np.empty(n, np.int64)
+        xs = np.empty((3, n), np.float64)
+        cell_sorted = np.empty(n, np.int64)
+        cells.bin_particles(x, cell, ncells, start, order, xs, cell_sorted)
+
+        counts = np.empty(n, np.int64)
+        cells.cell_count(xs, order, cell_sorted, start, n0, n1, n2, dim, r2, counts)
+        offsets = _offsets(counts)
+        rows = np.empty(offsets[-1], _index_dtype(n))
+        cells.cell_fill(xs, order, cell_sorted, start, n0, n1, n2, dim, r2, offsets, rows)
+        return NeighbourList(offsets=offsets, index=_sorted_rows(offsets, rows))
+
+    def _too_far(self, lo, hi, radius, detail) -> ValueError:
+        box = ", ".join(f"[{a:.6g}, {b:.6g}]" for a, b in zip(lo.tolist(), hi.tolist()))
+        extent = ", ".join(f"{b - a:.6g}" for a, b in zip(lo.tolist(), hi.tolist()))
+        return ValueError(
+            f"particles spread too far for a cell list: bounding box {box} "
+            f"(extent {extent}) with radius {radius:.6g}; {detail} cells, "
+            f"max_cells = {self.max_cells}. Check for runaway particles, or raise max_cells."
+        )
+
+
+def _index_dtype(n: int):
+    return np.int32 if n < 2**31 else np.int64
+
+
+def _offsets(counts: np.ndarray) -> np.ndarray:
+    offsets = np.empty(counts.size + 1, np.int64)
+    offsets[0] = 0
+    np.cumsum(counts, out=offsets[1:])
+    return offsets
+
+
+def _sorted_rows(offsets: np.ndarray, rows: np.ndarray) -> np.ndarray:
+    """The rows of a symmetric neighbour relation, each sorted ascending, by transposition
+    (see :mod:`sphkit.loops.cells`): one chunk of particles (about equal pairs) per numba
+    thread. The result does not depend on the number of chunks."""
+    n = offsets.size - 1
+    n_pairs = int(offsets[-1])
+    chunks = numba.get_num_threads() if n_pairs >= _PARALLEL_TRANSPOSE_MIN else 1
+    bounds = np.searchsorted(offsets, (n_pairs * np.arange(chunks + 1)) // chunks)
+    bounds = bounds.astype(np.int64)
+    bounds[0], bounds[-1] = 0, n
+    if chunks == 1:
+        cursor = offsets[:-1].reshape(1, n).copy()
+    else:
+        cursor = np.empty((chunks, n), np.int64)
+        cells.transpose_cursors(offsets, rows, bounds, cursor)
+    index = np.empty_like(rows)
+    cells.transpose_rows(offsets, rows, bounds, cursor, index)
+    return index

@@ -1,0 +1,224 @@
+"""The assembler: Scene -> Plan.
+
+A :class:`Plan` is plain data: the phases, the ordered stages of one rate evaluation,
+the terms in each stage with the phase pairs they act on, and the fields to allocate.
+Only the effects the scene calls for are assembled:
+
+- laminar viscosity only between phases with viscosity > 0,
+- artificial viscosity only where alpha or beta > 0,
+- the energy equation only for gas phases, gravity only if g != 0,
+- pressure smoothing / XSPH only for phases that ask for them,
+- wall stages only if the scene has walls.
+
+``print(plan)`` reads like the methods section of a paper; ``plan.to_json()`` is what
+``sphkit plan --json`` prints and what the result file stores.
+"""
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .boundaries import DummyParticles
+from .fields import ALWAYS
+from .kernels import kernel_from_name
+from .scene import Scene
+from .stages import EosOp, GatherStage, MapItem, MapStage, PairRule
+from .terms import (XSPH, ArtificialViscosity, Continuity, EnergyEquation, Gravity,
+                    LaminarViscosity, LaminarViscosityWall, PressureGradient,
+                    PressureSmoothing, PressureSmoothingSum)
+
+
+@dataclass
+class Plan:
+    scene: Scene
+    kernel: object
+    phase_names: list[str]            # fluid phases, then "walls" if any
+    n_fluid_phases: int
+    boundary: object | None
+    stages: list = field(default_factory=list)
+    fields: set[str] = field(default_factory=set)
+
+    @property
+    def h(self) -> float:
+        return self.scene.h
+
+    @property
+    def support_radius(self) -> float:
+        return self.kernel.support * self.scene.h
+
+    @property
+    def wall_phase(self) -> int | None:
+        return self.n_fluid_phases if self.boundary is not None else None
+
+    def terms(self):
+        out = []
+        for stage in self.stages:
+            ops = stage.terms if isinstance(stage, GatherStage) else [it.op for it in stage.items]
+            out += [op for op in ops if all(op is not o for o in out)]
+        return out
+
+    def term_names(self) -> set[str]:
+        return {getattr(t, "name") for t in self.terms()}
+
+    # ---- presentation -------------------------------------------------------------
+    def _phases(self, idx):
+        return ", ".join(self.phase_names[i] for i in idx)
+
+    def to_dict(self) -> dict:
+        stages = []
+        for stage in self.stages:
+            if isinstance(stage, GatherStage):
+                stages.append({
+                    "name": stage.name, "kind": "gather", "targets": stage.targets,
+                    "rules": [{"phases_i": [self.phase_names[i] for i in r.phases_i],
+                               "phases_j": [self.phase_names[j] for j in r.phases_j],
+                               "terms": [_term_dict(t) for t in r.terms]} for r in stage.rules]})
+            else:
+                stages.append({
+                    "name": stage.name, "kind": "map",
+                    "items": [{"phases": [self.phase_names[i] for i in it.phases],
+                               **_term_dict(it.op)} for it in stage.items]})
+        s = self.scene
+        return {
+            "scene": s.name, "dimension": s.dimension,
+            "kernel": self.kernel.name, "h": s.h, "h_over_dx": s.h_over_dx, "dx": s.dx,
+            "support_radius": self.support_radius, "integrator": s.integrator, "cfl": s.cfl,
+            "boundary": getattr(self.boundary, "name", None),
+            "phases": self.phase_names, "stages": stages, "fields": sorted(self.fields),
+        }
+
+    def to_json(self) -> str:
+        return json.dumps(self.to_dict(), indent=2)
+
+    def __str__(self) -> str:
+        s = self.scene
+        L = [f"Plan for scene '{s.name}' ({s.dimension}D)",
+             f"  Kernel: {type(self.kernel).__name__}, h = {s.h_over_dx:g} dx = {s.h:.4g} m "
+             f"(dx = {s.dx:g} m), support {self.kernel.support:g}h.",
+             f"  Time integration: {s.integrator}, CFL {s.cfl:g}; dt limited by sound speed, "
+             f"force{' and viscosity' if 'mu' in self.fields else ''}.",
+             f"  Phases: {', '.join(self.phase_names)}"
+             + (f"; walls: {self.boundary.name}" if self.boundary else "; no walls") + ".",
+             "  Each rate evaluation runs, in order:"]
+        for k, stage in enumerate(self.stages, 1):
+            L.append(f"  {k}. {stage.name}")
+            if isinstance(stage, GatherStage):
+                for r in stage.rules:
+                    L.append(f"     for {self._phases(r.phases_i)} <- {self._phases(r.phases_j)}:")
+                    L += [f"       - {t.name}: {t.describe()}" for t in r.terms]
+            else:
+                for it in stage.items:
+                    desc = f": {it.op.describe()}" if hasattr(it.op, "describe") else ""
+                    L.append(f"     [{self._phases(it.phases)}] {it.op.name}{desc}")
+        L.append(f"  Fields allocated: {', '.join(sorted(self.fields))}.")
+        return "\n".join(L)
+
+
+def _term_dict(t) -> dict:
+    if isinstance(t, EosOp):
+        return {"name": t.name, "law": type(t.eos).__name__,
+                "params": dict(zip(t.eos.param_names, t.eos.params()))}
+    params = {k: v for k, v in vars(t).items()}
+    return {"name": t.name, "equation": t.equation, "reference": t.reference,
+            "params": {k: (list(v) if isinstance(v, tuple) else v) for k, v in params.items()}}
+
+
+def _pair_terms(a, b, h, wall: bool):
+    """Terms acting on fluid phase a from phase b (b is None for walls)."""
+    alpha = a.alpha if wall else 0.5 * (a.alpha + b.alpha)
+    beta = a.beta if wall else 0.5 * (a.beta + b.beta)
+    terms = [Continuity(), PressureGradient()]
+    if alpha > 0 or beta > 0:
+        terms.append(ArtificialViscosity(alpha=alpha, beta=beta, h=h))
+    if wall:
+        if a.viscosity > 0:
+            terms.append(LaminarViscosityWall(h=h))
+    else:
+        if a.viscosity > 0 and b.viscosity > 0:
+            terms.append(LaminarViscosity(h=h))
+    if a.kind == "gas":
+        terms.append(EnergyEquation(alpha=alpha, beta=beta, h=h))
+    if a.xsph > 0 and not wall:
+        terms.append(XSPH(eps=a.xsph))
+    return tuple(terms)
+
+
+def assemble(scene: Scene) -> Plan:
+    """Build the plan of a scene: only the terms, stages and fields it needs."""
+    kernel = kernel_from_name(scene.kernel)
+    h = scene.h
+    phases = list(scene.phases)
+    nfp = len(phases)
+    names = [p.name for p in phases]
+    boundary = None
+    if scene.walls is not None:
+        w = scene.walls
+        layers = w.layers or DummyParticles.layers_for(kernel.support * h, scene.dx)
+        boundary = DummyParticles(lower=w.lower, upper=w.upper, layers=layers, open_top=w.open_top)
+        names.append("walls")
+    plan = Plan(scene=scene, kernel=kernel, phase_names=names, n_fluid_phases=nfp, boundary=boundary)
+    fluid = tuple(range(nfp))
+    everyone = tuple(range(len(names)))
+
+    plan.stages.append(MapStage("equation of state", tuple(
+        MapItem((k,), EosOp(p.eos, "pressure")) for k, p in enumerate(phases))))
+    if boundary is not None:
+        ref = names.index(scene.walls.fluid)
+        plan.stages += boundary.stages(wall_phase=nfp, fluid_phases=fluid,
+                                       eos=phases[ref].eos, gravity=scene.gravity)
+        plan.fields |= boundary.fields()
+
+    smoothed = [k for k, p in enumerate(phases) if p.pressure_smoothing > 0]
+    if smoothed:
+        w0 = kernel.sigma(scene.dimension) / h**scene.dimension * kernel.bodies(scene.dimension)[0](0.0)
+        plan.stages.append(GatherStage("pressure smoothing sums", "fluid",
+                                       (PairRule(tuple(smoothed), everyone, (PressureSmoothingSum(),)),),
+                                       zero=("sw", "sp")))
+        items = []
+        for k in smoothed:
+            p = phases[k]
+            items.append(MapItem((k,), PressureSmoothing(
+                theta_p=p.pressure_smoothing, c0=p.eos.reference_sound_speed(), h=h, w0=w0)))
+            items.append(MapItem((k,), EosOp(p.eos, "density")))
+        plan.stages.append(MapStage("pressure smoothing", tuple(items)))
+
+    rules = []
+    for k, a in enumerate(phases):
+        by_terms: dict[tuple, list[int]] = {}
+        for j, b in enumerate(phases):
+            by_terms.setdefault(_pair_terms(a, b, h, wall=False), []).append(j)
+        if boundary is not None:
+            by_terms.setdefault(_pair_terms(a, None, h, wall=True), []).append(nfp)
+        for terms, js in by_terms.items():
+            rules.append(PairRule((k,), tuple(js), terms))
+    rules = _merge_i(rules)
+    zero = ["drho", "dv"]
+    if any(p.kind == "gas" for p in phases):
+        zero.append("de")
+    if any(p.xsph > 0 for p in phases):
+        zero.append("xsph")
+    plan.stages.append(GatherStage("balance equations", "fluid", tuple(rules), zero=tuple(zero)))
+
+    if any(a != 0.0 for a in scene.gravity):
+        g = Gravity(g=tuple(scene.gravity))
+        plan.stages.append(MapStage("body forces", (MapItem(fluid, g),)))
+
+    used = set(ALWAYS)
+    for t in plan.terms():
+        used |= set(getattr(t, "reads", ())) | set(getattr(t, "writes", ()))
+    if any(p.kind == "gas" for p in phases):
+        used |= {"e", "de"}
+    if any(p.viscosity > 0 for p in phases):
+        used.add("mu")
+    plan.fields |= used
+    return plan
+
+
+def _merge_i(rules):
+    """Merge rules that differ only in phase i (same j-set, same terms)."""
+    merged: dict[tuple, list[int]] = {}
+    for r in rules:
+        merged.setdefault((r.phases_j, r.terms), []).extend(r.phases_i)
+    return [PairRule(tuple(i), j, t) for (j, t), i in merged.items()]

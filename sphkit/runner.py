@@ -1,0 +1,193 @@
+"""Running a scene to its end time: output frames, gauges, checkpoints, resume.
+
+Output schedule: a frame at t = 0 and every ``output.dt`` (time steps are shortened to
+land on output times exactly), a checkpoint after every frame, gauge samples every
+``output.gauge_dt`` (at the first step past each sample time). A run killed at any point
+resumes from its last checkpoint and gives the same result as an uninterrupted run: the
+state (x, v, rho, e, t, step, dt) is restored exactly and the loops are deterministic.
+"""
+from __future__ import annotations
+
+import json
+import math
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .io import RunWriter, read_checkpoint, write_checkpoint
+from .scene import Scene
+from .solver import Simulation, SimulationError
+
+RUN_FILE = "run.vtkhdf"
+CHECKPOINT_FILE = "checkpoint.h5"
+UNITS = {"points": "m", "velocity": "m/s", "density": "kg/m3", "pressure": "Pa", "mass": "kg",
+         "phase": "-", "id": "-", "internal_energy": "J/kg", "time": "s"}
+
+
+@dataclass
+class RunSummary:
+    path: Path
+    steps: int
+    frames: int
+    particles: int
+    fluid_particles: int
+    wall_seconds: float
+    compile_seconds: float
+    t: float
+    dt_limit: str
+
+    @property
+    def particle_steps_per_second(self) -> float:
+        steps = max(self.steps - 1, 0)      # the first step carries compilation
+        return self.fluid_particles * steps / max(self.wall_seconds - self.compile_seconds, 1e-12)
+
+
+def point_fields(sim: Simulation) -> dict:
+    f = {"velocity": (np.float32, 3), "density": (np.float32, 1), "pressure": (np.float32, 1),
+         "mass": (np.float32, 1), "phase": (np.int32, 1), "id": (np.int64, 1)}
+    if len(sim.F.e):
+        f["internal_energy"] = (np.float32, 1)
+    return f
+
+
+def frame_arrays(sim: Simulation) -> tuple[np.ndarray, dict]:
+    F = sim.F
+    fields = {"velocity": F.v, "density": F.rho, "pressure": F.p, "mass": F.m,
+              "phase": F.phase, "id": sim.ids}
+    if len(F.e):
+        e = np.zeros(sim.n)
+        e[: sim.n_fluid] = F.e[: sim.n_fluid]
+        fields["internal_energy"] = e
+    x = F.x
+    if x.shape[1] == 1:            # the file format is 2D/3D: 1D runs lie on the x axis
+        x = np.c_[x, np.zeros(len(x))]
+        fields["velocity"] = np.c_[F.v, np.zeros(len(x))]
+    return x, fields
+
+
+class Runner:
+    """Drive a :class:`Simulation` and write its result folder."""
+
+    def __init__(self, scene: Scene, out: str | Path, *, t_end: float | None = None,
+                 resume: bool = False, overwrite: bool = False, progress=None):
+        self.scene = scene
+        self.out = Path(out)
+        self.t_end = float(t_end if t_end is not None else scene.t_end)
+        self.progress = progress
+        self.sim = Simulation(scene)          # fails on a bad scene before anything is written
+        self.run_path = self.out / RUN_FILE
+        self.ckpt_path = self.out / CHECKPOINT_FILE
+        self.frames = 0
+        self.next_gauge = 0.0
+        self.wall_before = 0.0
+        self.compile_seconds = 0.0
+        if resume:
+            self._resume()
+        else:
+            if self.run_path.exists() and not overwrite:
+                raise FileExistsError(f"{self.run_path} exists: use --resume to continue it, "
+                                      f"--force to replace it, or another --out folder")
+            self.out.mkdir(parents=True, exist_ok=True)
+            sim = self.sim
+            self.writer = RunWriter(self.run_path, dim=max(scene.dimension, 2), scene_text=scene.text,
+                                    plan_json=sim.plan.to_json(), units=UNITS,
+                                    point_fields=point_fields(sim), overwrite=overwrite)
+            if overwrite and self.ckpt_path.exists():
+                self.ckpt_path.unlink()
+            sim.update_pressure()
+            self._sample_gauges()
+            self._write_frame(dt=0.0)
+
+    # ---- output ------------------------------------------------------------------------
+    def _write_frame(self, dt):
+        x, fields = frame_arrays(self.sim)
+        self.writer.write_frame(time=self.sim.t, step=self.sim.step_count, dt=dt, points=x, fields=fields)
+        self.frames += 1
+        arrays, clock = self.sim.state()
+        write_checkpoint(self.ckpt_path, arrays=arrays, state={
+            **clock, "frames": self.frames, "next_gauge": self.next_gauge,
+            "wall_seconds": self.wall_before + self._elapsed(), "compile_seconds": self.compile_seconds,
+            "scene": self.scene.text})
+
+    def _sample_gauges(self):
+        sim = self.sim
+        for g in self.scene.gauges:
+            values = sim.probe(g.position)
+            pos = np.zeros(3)
+            pos[: len(g.position)] = g.position
+            self.writer.append_gauge(g.name, position=pos, time=sim.t, values=values)
+        self.next_gauge = sim.t + self.scene.gauge_dt
+
+    def _resume(self):
+        if not self.ckpt_path.exists():
+            raise FileNotFoundError(f"{self.ckpt_path}: no checkpoint to resume from")
+        arrays, state = read_checkpoint(self.ckpt_path)
+        if state["scene"] != self.scene.text:
+            raise ValueError(f"{self.ckpt_path}: the checkpoint belongs to a different scene "
+                             f"(scene text differs); resume with the same scene and --set values")
+        self.sim.load_state(arrays, state)
+        self.frames = int(state["frames"])
+        self.next_gauge = float(state["next_gauge"])
+        self.wall_before = float(state["wall_seconds"])
+        self.compile_seconds = float(state["compile_seconds"])
+        self.writer = RunWriter.resume(self.run_path, n_frames=self.frames)
+
+    def _elapsed(self):
+        return time.perf_counter() - self._t0 if hasattr(self, "_t0") else 0.0
+
+    # ---- the loop ----------------------------------------------------------------------
+    def run(self) -> RunSummary:
+        sim, s = self.sim, self.scene
+        self._t0 = time.perf_counter()
+        tol = 1e-9 * s.output_dt
+        try:
+            while sim.t < self.t_end - tol:
+                k_next = math.floor(sim.t / s.output_dt + 1e-6) + 1
+                t_target = min(k_next * s.output_dt, self.t_end)
+                sim.save_good()
+                first = sim.step_count == 0
+                t_step = time.perf_counter()
+                dt = sim.step(t_target - sim.t)
+                if first:
+                    self.compile_seconds = time.perf_counter() - t_step
+                if abs(sim.t - t_target) <= tol:
+                    sim.t = t_target
+                sim.check()
+                if sim.t >= self.next_gauge - tol:
+                    sim.update_pressure()
+                    self._sample_gauges()
+                if sim.t == t_target:
+                    sim.update_pressure()
+                    self._write_frame(dt)
+                if self.progress is not None:
+                    self.progress(sim.t, self.t_end, sim.step_count, dt, sim.diag.dt_limit)
+        except SimulationError as exc:
+            sim.restore_good()
+            sim.update_pressure()
+            self._write_frame(sim.dt_prev)
+            self._finish(failed=str(exc))
+            raise SimulationError(f"{exc}\nThe last good state (t = {sim.t:.6g} s) is the final frame "
+                                  f"of {self.run_path}.") from None
+        except BaseException:
+            self.writer.close()
+            raise
+        return self._finish()
+
+    def _finish(self, failed: str = "") -> RunSummary:
+        sim = self.sim
+        wall = self.wall_before + self._elapsed()
+        attrs = dict(steps=sim.step_count, particles=sim.n, fluid_particles=sim.n_fluid,
+                     wall_seconds=wall, compile_seconds=self.compile_seconds,
+                     evaluations=sim.diag.evaluations, neighbour_builds=sim.diag.builds,
+                     t_end=sim.t, dt_limit=sim.diag.dt_limit, status=failed or "completed")
+        self.writer.set_attrs(**attrs)
+        self.writer.close()
+        return RunSummary(path=self.run_path, steps=sim.step_count, frames=self.frames,
+                          particles=sim.n, fluid_particles=sim.n_fluid, wall_seconds=wall,
+                          compile_seconds=self.compile_seconds, t=sim.t, dt_limit=sim.diag.dt_limit)
+
+
+def run_scene(scene: Scene, out, **kwargs) -> RunSummary:
+    return Runner(scene, out, **kwargs).run()

@@ -1,0 +1,222 @@
+"""Reading scenes from TOML (or dicts), with validation and --set overrides."""
+from __future__ import annotations
+
+import copy
+import tomllib
+from importlib import resources
+from pathlib import Path
+
+import tomli_w
+
+from ..eos import eos_from_dict
+from ..kernels import KERNELS
+from .errors import Checker, SceneError
+from .model import Gauge, Phase, Region, Scene, Walls
+
+INTEGRATORS = ("euler", "symplectic")
+SEARCHES = ("cell-list", "all-pairs")
+SHAPES = ("box", "circle", "ring", "file")
+
+
+def data_dir() -> Path:
+    """Built-in data: ``sphkit/data`` in an installed wheel, ``data/`` in a checkout."""
+    installed = resources.files("sphkit") / "data"
+    if installed.is_dir():
+        return Path(str(installed))
+    return Path(__file__).resolve().parents[2] / "data"
+
+
+def builtin_scenes() -> dict[str, Path]:
+    return {p.stem: p for p in sorted((data_dir() / "scenes").glob("*.toml"))}
+
+
+def resolve_scene(name_or_path: str) -> Path:
+    p = Path(name_or_path)
+    if p.suffix == ".toml" or p.exists():
+        if not p.exists():
+            raise SceneError(f"{p}: no such scene file")
+        return p
+    scenes = builtin_scenes()
+    if name_or_path not in scenes:
+        raise SceneError(f"{name_or_path}: not a file and not a built-in scene "
+                         f"(built-ins: {', '.join(scenes)})")
+    return scenes[name_or_path]
+
+
+def _parse_value(text: str):
+    try:
+        return tomllib.loads(f"v = {text}")["v"]
+    except tomllib.TOMLDecodeError:
+        return text
+
+
+def apply_overrides(raw: dict, sets: list[str], where: str) -> dict:
+    """Apply ``key.path=value`` overrides (values in TOML syntax, bare words as strings)."""
+    raw = copy.deepcopy(raw)
+    for item in sets:
+        if "=" not in item:
+            raise SceneError(f"{where}: --set {item!r}: expected key=value")
+        key, value = item.split("=", 1)
+        parts = key.strip().split(".")
+        node = raw
+        for part in parts[:-1]:
+            node = node.setdefault(part, {})
+            if not isinstance(node, dict):
+                raise SceneError(f"{where}: --set {key}: {part} is not a table")
+        node[parts[-1]] = _parse_value(value.strip())
+    return raw
+
+
+def load_scene(name_or_path: str, sets: list[str] | None = None) -> Scene:
+    path = resolve_scene(name_or_path)
+    try:
+        raw = tomllib.loads(path.read_text())
+    except tomllib.TOMLDecodeError as exc:
+        raise SceneError(f"{path}: not valid TOML: {exc}") from None
+    if sets:
+        raw = apply_overrides(raw, sets, str(path))
+    return scene_from_dict(raw, source=str(path), base_dir=str(path.parent))
+
+
+def _region(c: Checker, dim: int) -> Region:
+    shape = c.get("shape", str, choices=SHAPES)
+    if shape == "box":
+        lo, up = c.get("lower", "vector", length=dim), c.get("upper", "vector", length=dim)
+        for a, b in zip(lo, up):
+            if not b > a:
+                raise c.fail("upper", f"each component > lower {list(lo)}", list(up))
+        r = Region(shape=shape, lower=lo, upper=up)
+    elif shape in ("circle", "ring"):
+        center = c.get("center", "vector", length=dim)
+        radius = c.get("radius", float, positive=True)
+        inner = c.get("inner", float, 0.0, nonneg=True) if shape == "ring" else 0.0
+        if shape == "ring" and not inner < radius:
+            raise c.fail("inner", f"a radius < radius = {radius}", inner)
+        layout = c.get("layout", str, "lattice", choices=("lattice", "polar"))
+        nr = c.get("n_radial", int, 0, positive=layout == "polar") if layout == "polar" else 0
+        nt = c.get("n_tangential", int, 0, positive=layout == "polar") if layout == "polar" else 0
+        if layout == "polar" and dim != 2:
+            raise c.fail("layout", "'lattice' (polar layout is 2D only)", layout)
+        r = Region(shape=shape, center=center, radius=radius, inner=inner, layout=layout,
+                   n_radial=nr, n_tangential=nt)
+    else:
+        r = Region(shape=shape, path=c.get("path", str))
+    c.done()
+    return r
+
+
+def _phase(name: str, c: Checker, dim: int, where: str) -> Phase:
+    kind = c.get("kind", str, choices=("liquid", "gas"))
+    eos_table = c.get("eos", dict)
+    c.used.add("eos")
+    try:
+        eos = eos_from_dict(eos_table, f"{where}: {c.path('eos')}")
+    except SceneError:
+        raise
+    except (ValueError, TypeError, KeyError) as exc:
+        raise SceneError(str(exc)) from None
+    regions_raw = c.get("regions", list)
+    if not regions_raw:
+        raise c.fail("regions", "at least one region", regions_raw)
+    regions = []
+    for k, item in enumerate(regions_raw):
+        regions.append(_region(Checker(where, item, c.path(f"regions[{k}]")), dim))
+    av = {"alpha": 0.0, "beta": 0.0}
+    if c.has("artificial_viscosity"):
+        a = c.sub("artificial_viscosity")
+        av = {"alpha": a.get("alpha", float, 0.0, nonneg=True), "beta": a.get("beta", float, 0.0, nonneg=True)}
+        a.done()
+    phase = Phase(
+        name=name, kind=kind, eos=eos, regions=tuple(regions),
+        viscosity=c.get("viscosity", float, 0.0, nonneg=True),
+        alpha=av["alpha"], beta=av["beta"],
+        pressure_smoothing=c.get("pressure_smoothing", float, 0.0, nonneg=True),
+        xsph=c.get("xsph", float, 0.0, nonneg=True),
+        initial=c.get("initial", str, "rest", choices=("rest", "hydrostatic")),
+        velocity=c.get("velocity", "vector", (0.0,) * dim, length=dim),
+    )
+    for key, top in (("pressure_smoothing", 1.0), ("xsph", 1.0)):
+        if getattr(phase, key) > top:
+            raise c.fail(key, f"a number in [0, {top:g}]", getattr(phase, key))
+    if kind == "gas" and not eos.needs_energy:
+        raise c.fail("eos", "an energy-dependent law for a gas (ideal-gas, stiffened-gas, jwl)", eos_table.get("law"))
+    c.done()
+    return phase
+
+
+def scene_from_dict(raw: dict, *, source: str = "<dict>", base_dir: str = ".") -> Scene:
+    """Validate a scene table (as read from TOML) and build a :class:`Scene`."""
+    top = Checker(source, raw)
+    name = top.get("name", str)
+    description = top.get("description", str, "")
+    dim = top.get("dimension", int)
+    if dim not in (1, 2, 3):
+        raise top.fail("dimension", "1, 2 or 3", dim)
+    d = top.sub("domain")
+    lower, upper = d.get("lower", "vector", length=dim), d.get("upper", "vector", length=dim)
+    if not all(b > a for a, b in zip(lower, upper)):
+        raise d.fail("upper", f"each component > lower {list(lower)}", list(upper))
+    d.done()
+    n = top.sub("numerics")
+    dx = n.get("dx", float, positive=True)
+    numerics = dict(
+        h_over_dx=n.get("h_over_dx", float, 1.3, positive=True),
+        kernel=n.get("kernel", str, "wendland-c2", choices=tuple(KERNELS)),
+        integrator=n.get("integrator", str, "symplectic", choices=INTEGRATORS),
+        cfl=n.get("cfl", float, 0.25, positive=True),
+        t_end=n.get("t_end", float, positive=True),
+        neighbour_search=n.get("neighbour_search", str, "cell-list", choices=SEARCHES),
+    )
+    if numerics["cfl"] > 1.0:
+        raise n.fail("cfl", "a number in (0, 1]", numerics["cfl"])
+    n.done()
+    gravity = (0.0,) * dim
+    if top.has("gravity"):
+        g = top.sub("gravity")
+        gravity = g.get("g", "vector", length=dim)
+        g.done()
+    o = top.sub("output") if top.has("output") else Checker(source, {}, "output")
+    output_dt = o.get("dt", float, numerics["t_end"] / 50, positive=True)
+    gauge_dt = o.get("gauge_dt", float, output_dt / 20, positive=True)
+    o.done()
+    pt = top.sub("phases")
+    if not pt.table:
+        raise top.fail("phases", "at least one phase table", {})
+    phases = []
+    for pname in pt.table:
+        phases.append(_phase(pname, pt.sub(pname), dim, source))
+    pt.done()
+    walls = None
+    if top.has("walls"):
+        w = top.sub("walls")
+        wl, wu = w.get("lower", "vector", length=dim), w.get("upper", "vector", length=dim)
+        if not all(b > a for a, b in zip(wl, wu)):
+            raise w.fail("upper", f"each component > lower {list(wl)}", list(wu))
+        liquids = [p.name for p in phases]
+        walls = Walls(
+            model=w.get("model", str, "dummy-particles", choices=("dummy-particles",)),
+            lower=wl, upper=wu, open_top=w.get("open_top", bool, True),
+            layers=w.get("layers", int, 0, positive=False),
+            fluid=w.get("fluid", str, liquids[0], choices=tuple(liquids)),
+        )
+        if walls.layers < 0:
+            raise w.fail("layers", "an integer >= 0", walls.layers)
+        for a, b, lo, up in zip(wl, wu, lower, upper):
+            if a < lo or b > up:
+                raise w.fail("lower", f"a tank inside the domain {list(lower)}..{list(upper)}", [list(wl), list(wu)])
+        w.done()
+    gauges = []
+    if top.has("gauges"):
+        for k, item in enumerate(top.get("gauges", list)):
+            g = Checker(source, item, f"gauges[{k}]")
+            gauges.append(Gauge(name=g.get("name", str), position=g.get("position", "vector", length=dim)))
+            g.done()
+        names = [g.name for g in gauges]
+        if len(set(names)) != len(names):
+            raise top.fail("gauges", "unique gauge names", names)
+    top.done()
+    text = tomli_w.dumps(raw)
+    return Scene(name=name, description=description, dimension=dim, lower=lower, upper=upper,
+                 dx=dx, gravity=gravity, output_dt=output_dt, gauge_dt=gauge_dt,
+                 phases=tuple(phases), walls=walls, gauges=tuple(gauges), source=source,
+                 text=text, base_dir=base_dir, raw=raw, **numerics)

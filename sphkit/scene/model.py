@@ -1,0 +1,99 @@
+"""Scene dataclasses. Plain data: what exists, with units, and nothing numerical."""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+
+@dataclass(frozen=True, kw_only=True)
+class Region:
+    """Initial particle geometry of a phase.
+
+    shape "box": lower, upper [m]; "circle": center, radius [m]; "ring": center, inner,
+    radius [m]; any of them with layout "lattice" (spacing dx) or, for circle/ring,
+    "polar" (n_radial x n_tangential particles, masses from the sector areas);
+    "file": path to a .npy/.csv of positions (N, D) relative to the scene file.
+    """
+
+    shape: str
+    lower: tuple[float, ...] = ()
+    upper: tuple[float, ...] = ()
+    center: tuple[float, ...] = ()
+    radius: float = 0.0
+    inner: float = 0.0
+    layout: str = "lattice"
+    n_radial: int = 0
+    n_tangential: int = 0
+    path: str = ""
+
+
+@dataclass(frozen=True, kw_only=True)
+class Phase:
+    """A material and where it starts. kind "liquid" or "gas"."""
+
+    name: str
+    kind: str
+    eos: Any                         # an EquationOfState
+    regions: tuple[Region, ...]
+    viscosity: float = 0.0           # dynamic viscosity [Pa s]; 0 -> no laminar term
+    alpha: float = 0.0               # Monaghan artificial viscosity (0, 0) -> no term
+    beta: float = 0.0
+    pressure_smoothing: float = 0.0  # theta_p; 0 -> no smoothing stage
+    xsph: float = 0.0                # XSPH eps; 0 -> no XSPH
+    initial: str = "rest"            # "rest" (rho = rho0) or "hydrostatic"
+    velocity: tuple[float, ...] = ()
+
+
+@dataclass(frozen=True, kw_only=True)
+class Walls:
+    """Solid walls. model "dummy-particles" (Adami et al. 2012). The tank is the box whose
+    interior holds the fluid; open_top leaves the upper side (last axis) open."""
+
+    model: str
+    lower: tuple[float, ...]
+    upper: tuple[float, ...]
+    open_top: bool = True
+    layers: int = 0                  # 0 -> enough to fill the kernel support
+    fluid: str = ""                  # phase whose EOS sets the wall density
+
+
+@dataclass(frozen=True, kw_only=True)
+class Gauge:
+    name: str
+    position: tuple[float, ...]
+
+
+@dataclass(frozen=True, kw_only=True)
+class Scene:
+    name: str
+    description: str
+    dimension: int
+    lower: tuple[float, ...]
+    upper: tuple[float, ...]
+    dx: float
+    h_over_dx: float
+    kernel: str
+    integrator: str
+    cfl: float
+    t_end: float
+    neighbour_search: str
+    gravity: tuple[float, ...]
+    output_dt: float
+    gauge_dt: float
+    phases: tuple[Phase, ...]
+    walls: Walls | None
+    gauges: tuple[Gauge, ...] = ()
+    source: str = "<dict>"           # file the scene came from (for messages)
+    text: str = ""                   # the TOML text (stored in the result file)
+    base_dir: str = "."
+    raw: dict = field(default_factory=dict, repr=False, compare=False)
+
+    @property
+    def h(self) -> float:
+        return self.h_over_dx * self.dx
+
+    def phase(self, name: str) -> Phase:
+        for p in self.phases:
+            if p.name == name:
+                return p
+        raise KeyError(name)

@@ -1,0 +1,223 @@
+"""Simulation: particles + plan + compiled loops, advanced in time.
+
+Python loops over stages and time steps; numba loops over particles. A run that goes
+non-finite or loses particles through a wall stops with :class:`SimulationError`, after
+restoring (and, in :func:`run`, writing) the last good state.
+"""
+from __future__ import annotations
+
+import time as _time
+from dataclasses import dataclass
+
+import numpy as np
+
+from .fields import allocate
+from .integrators import INTEGRATORS, time_step_limits
+from .loops import fused
+from .neighbours import AllPairs, CellList
+from .plan import Plan, assemble
+from .scene import Scene
+from .scene.geometry import phase_particles
+from .stages import GatherStage
+
+
+def _params(slots, dt):
+    """Parameters of each op as float64 arrays (numba's parfors take arrays, not tuples)."""
+    return tuple(np.asarray(op.params_at(dt), dtype=np.float64).reshape(-1) for op in slots)
+
+
+class SimulationError(RuntimeError):
+    """The run became unphysical; the message says where and when."""
+
+
+STATE = ("x", "v", "rho", "e")      # what a checkpoint must hold (the rest is derived)
+SKIN = 0.15                         # Verlet skin, as a fraction of the support radius
+
+
+@dataclass
+class Diagnostics:
+    dt_limit: str = ""
+    evaluations: int = 0
+    builds: int = 0
+
+
+class Simulation:
+    """A scene assembled into a plan, with its particles and compiled loops."""
+
+    def __init__(self, scene: Scene, plan: Plan | None = None):
+        self.scene = scene
+        self.plan = plan or assemble(scene)
+        self.integrator = INTEGRATORS[scene.integrator]()
+        self.search = CellList() if scene.neighbour_search == "cell-list" else AllPairs()
+        self._build_particles()
+        dim, k = scene.dimension, self.plan.kernel
+        self._inv_h = 1.0 / scene.h
+        self._wfac = k.sigma(dim) / scene.h**dim
+        self._dwfac = k.sigma(dim) / scene.h ** (dim + 1)
+        source = fused.generate(self.plan.stages, dim=dim, kernel_bodies=k.bodies(dim),
+                                n_phases=len(self.plan.phase_names), support=float(k.support))
+        self.module = fused.load(source)
+        self._slots = fused.param_slots(self.plan.stages)
+        self.t, self.step_count, self.dt_prev = 0.0, 0, 0.0
+        self.diag = Diagnostics()
+        self.neighbours = None
+        self._x_built = None
+
+    # ---- set-up --------------------------------------------------------------------
+    def _build_particles(self):
+        s, plan = self.scene, self.plan
+        parts = phase_particles(s)
+        if plan.boundary is not None:
+            parts.append(plan.boundary.particles(s.dx, s.dimension))
+        counts = [len(x) for x, _ in parts]
+        self.n = n = int(sum(counts))
+        self.n_fluid = int(sum(counts[: plan.n_fluid_phases]))
+        self.F, self.R = allocate(plan.fields, n, s.dimension)
+        self.ranges = np.zeros((len(parts), 2), dtype=np.int64)
+        start = 0
+        g = np.asarray(s.gravity)
+        gnorm = float(np.linalg.norm(g))
+        for k, ((x, vol), count) in enumerate(zip(parts, counts)):
+            sl = slice(start, start + count)
+            self.ranges[k] = start, start + count
+            self.F.x[sl] = x
+            self.F.phase[sl] = k
+            if k < plan.n_fluid_phases:
+                phase = s.phases[k]
+                self.F.v[sl] = phase.velocity
+                rho = np.full(count, phase.eos.rho0)
+                e = None
+                if phase.eos.needs_energy:
+                    e = np.full(count, phase.eos.e0)
+                    self.F.e[sl] = e
+                if phase.initial == "hydrostatic" and gnorm > 0:
+                    depth_axis = -g / gnorm
+                    z = x @ depth_axis
+                    top = z.max() + 0.5 * s.dx
+                    rho = phase.eos.density(phase.eos.rho0 * gnorm * (top - z), e)
+                self.F.rho[sl] = rho
+                self.F.m[sl] = rho * vol
+                if len(self.F.mu):
+                    self.F.mu[sl] = phase.viscosity
+            else:
+                ref = s.phase(s.walls.fluid).eos
+                self.F.rho[sl] = ref.rho0
+                self.F.m[sl] = ref.rho0 * vol
+            start += count
+        self.ids = np.arange(n, dtype=np.int64)
+
+    # ---- rates ---------------------------------------------------------------------
+    def evaluate(self):
+        """One rate evaluation: neighbours, then every stage of the plan in order."""
+        F, R, plan = self.F, self.R, self.plan
+        nl = self._neighbour_list()
+        dt = self.dt_prev
+        for k, (stage, slots) in enumerate(zip(plan.stages, self._slots)):
+            fn = getattr(self.module, f"stage_{k}")
+            PP = _params(slots, dt)
+            if isinstance(stage, GatherStage):
+                for name in stage.zero:
+                    getattr(R, name)[:] = 0.0
+                lo, hi = (0, self.n_fluid) if stage.targets == "fluid" else (self.n_fluid, self.n)
+                fn(lo, hi, nl.offsets, nl.index, F, R, PP, self._inv_h, self._wfac, self._dwfac)
+            else:
+                fn(F, R, PP, self.ranges)
+        self.diag.evaluations += 1
+
+    def _neighbour_list(self):
+        """Verlet list: built with radius (1 + SKIN) x support and reused until some
+        particle has moved SKIN/2 x support since the build, so that no pair within the
+        support can be missing (pairs beyond it have W = 0 and are skipped)."""
+        x = self.F.x
+        if self.neighbours is not None:
+            d2 = np.einsum("ij,ij->i", x - self._x_built, x - self._x_built)
+            if len(d2) == 0 or d2.max() < (0.5 * SKIN * self.plan.support_radius) ** 2:
+                return self.neighbours
+        self.neighbours = self.search.build(x, (1.0 + SKIN) * self.plan.support_radius)
+        self._x_built = x.copy()
+        self.diag.builds += 1
+        return self.neighbours
+
+    def update_pressure(self):
+        """Recompute p, c from rho (stage 1), e.g. before writing a frame."""
+        PP = _params(self._slots[0], self.dt_prev)
+        self.module.stage_0(self.F, self.R, PP, self.ranges)
+
+    def time_step(self) -> float:
+        limits = time_step_limits(self)
+        self.diag.dt_limit = min(limits, key=limits.get)
+        return limits[self.diag.dt_limit]
+
+    # ---- stepping and checks -----------------------------------------------------
+    def step(self, dt_max: float = np.inf) -> float:
+        dt = self.integrator.step(self, dt_max)
+        self.t += dt
+        self.step_count += 1
+        self.dt_prev = dt
+        return dt
+
+    def check(self):
+        """Raise SimulationError if a fluid particle is non-finite or went through a wall."""
+        n, F = self.n_fluid, self.F
+        for name in ("x", "v", "rho"):
+            a = getattr(F, name)[:n]
+            bad = ~np.isfinite(a.reshape(n, -1)).all(axis=1)
+            if bad.any():
+                i = int(np.flatnonzero(bad)[0])
+                raise SimulationError(
+                    f"{int(bad.sum())} particles have non-finite {name} at t = {self.t:.6g} s "
+                    f"(step {self.step_count}); first: id {i} ({self.plan.phase_names[F.phase[i]]}) "
+                    f"last near x = {self._good['x'][i].tolist()}")
+        if self.plan.boundary is not None:
+            out = self.plan.boundary.penetrations(F.x[:n])
+            what = "went through a wall"
+        else:
+            lo, up = np.asarray(self.scene.lower), np.asarray(self.scene.upper)
+            out = np.flatnonzero(((F.x[:n] < lo) | (F.x[:n] > up)).any(axis=1))
+            what = "left the domain"
+        if len(out):
+            i = int(out[0])
+            raise SimulationError(
+                f"{len(out)} particles {what} at t = {self.t:.6g} s (step {self.step_count}); "
+                f"first: id {i} at x = {F.x[i].tolist()}, v = {F.v[i].tolist()}")
+
+    def save_good(self):
+        self._good = {k: getattr(self.F, k).copy() for k in STATE}
+        self._good_clock = (self.t, self.step_count, self.dt_prev)
+
+    def restore_good(self):
+        for k, a in self._good.items():
+            getattr(self.F, k)[:] = a
+        self.t, self.step_count, self.dt_prev = self._good_clock
+
+    # ---- state for checkpoints ------------------------------------------------------
+    def state(self) -> tuple[dict, dict]:
+        arrays = {k: getattr(self.F, k).copy() for k in STATE}
+        return arrays, {"t": self.t, "step": self.step_count, "dt_prev": self.dt_prev}
+
+    def load_state(self, arrays: dict, clock: dict):
+        for k in STATE:
+            if arrays[k].shape != getattr(self.F, k).shape:
+                raise ValueError(f"checkpoint field {k} has shape {arrays[k].shape}, "
+                                 f"expected {getattr(self.F, k).shape}")
+            getattr(self.F, k)[:] = arrays[k]
+        self.t, self.step_count, self.dt_prev = float(clock["t"]), int(clock["step"]), float(clock["dt_prev"])
+
+    # ---- observables ------------------------------------------------------------------
+    def kinetic_energy(self) -> float:
+        n = self.n_fluid
+        return 0.5 * float(np.sum(self.F.m[:n] * np.einsum("ij,ij->i", self.F.v[:n], self.F.v[:n])))
+
+    def probe(self, position) -> dict[str, np.ndarray | float]:
+        """Shepard-interpolated fluid pressure and velocity at a point (gauge)."""
+        n, F, k = self.n_fluid, self.F, self.plan.kernel
+        r = np.linalg.norm(F.x[:n] - np.asarray(position), axis=1)
+        near = np.flatnonzero(r < self.plan.support_radius)
+        if len(near) == 0:
+            return {"pressure": np.nan, "velocity": np.full(3, np.nan), "density": np.nan}
+        w = F.m[near] / F.rho[near] * k.W(r[near], self.scene.h, self.scene.dimension)
+        s = w.sum()
+        vel = np.zeros(3)
+        vel[: self.scene.dimension] = (w[:, None] * F.v[near]).sum(0) / s
+        return {"pressure": float((w * F.p[near]).sum() / s), "velocity": vel,
+                "density": float((w * F.rho[near]).sum() / s)}

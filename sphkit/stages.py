@@ -1,0 +1,58 @@
+"""Stage descriptions: plain data shared by the assembler (:mod:`sphkit.plan`) and the
+code generator (:mod:`sphkit.loops.fused`). No numerics here.
+
+- :class:`GatherStage`: for each target particle i (fluid or walls), sum over neighbours j;
+  each :class:`PairRule` says which terms act when phase(i) and phase(j) are in its sets.
+- :class:`MapStage`: per-particle operations over phase ranges (particle terms, EOS).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+
+@dataclass(frozen=True)
+class PairRule:
+    phases_i: tuple[int, ...]
+    phases_j: tuple[int, ...]
+    terms: tuple[Any, ...]
+
+
+@dataclass(frozen=True)
+class GatherStage:
+    name: str
+    targets: str                 # "fluid" or "walls"
+    rules: tuple[PairRule, ...]
+    zero: tuple[str, ...]        # Rates fields cleared before the stage
+
+    @property
+    def terms(self):
+        return [t for r in self.rules for t in r.terms]
+
+
+@dataclass(frozen=True)
+class EosOp:
+    """p, c from rho (direction "pressure") or rho, c from p (direction "density")."""
+
+    eos: Any
+    direction: str = "pressure"
+
+    @property
+    def name(self):
+        what = "p, c from rho" if self.direction == "pressure" else "rho, c from p"
+        return f"{type(self.eos).__name__}: {what}"
+
+    def params_at(self, dt):
+        return tuple(float(a) for a in self.eos.params())
+
+
+@dataclass(frozen=True)
+class MapItem:
+    phases: tuple[int, ...]
+    op: Any                      # a particle Term or an EosOp
+
+
+@dataclass(frozen=True)
+class MapStage:
+    name: str
+    items: tuple[MapItem, ...]

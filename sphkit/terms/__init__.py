@@ -1,0 +1,15 @@
+"""Rate terms, one class per term of the balance equations, named after the literature."""
+from .base import Term
+from .continuity import Continuity
+from .energy import EnergyEquation
+from .gravity import Gravity
+from .momentum import ArtificialViscosity, PressureGradient
+from .smoothing import PressureSmoothing, PressureSmoothingSum
+from .viscosity import LaminarViscosity, LaminarViscosityWall
+from .xsph import XSPH
+
+__all__ = [
+    "Term", "Continuity", "EnergyEquation", "Gravity", "ArtificialViscosity",
+    "PressureGradient", "PressureSmoothing", "PressureSmoothingSum", "LaminarViscosity",
+    "LaminarViscosityWall", "XSPH",
+]

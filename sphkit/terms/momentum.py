@@ -1,0 +1,77 @@
+"""Pressure gradient and Monaghan artificial viscosity (Manenti et al., eq. 6).
+
+    dv_i/dt = - sum_j m_j (p_i/rho_i^2 + p_j/rho_j^2 + Pi_ij) grad_i W_ij        [m/s2]
+
+    Pi_ij = (-alpha cbar_ij mu_ij + beta mu_ij^2) / rhobar_ij   if v_ij . x_ij < 0, else 0
+    mu_ij = h v_ij . x_ij / (r_ij^2 + eta^2),  eta^2 = 0.01 h^2
+(Monaghan 1992, eq. 4.2). The symmetric form conserves linear momentum exactly
+(pairwise antisymmetric forces), which the tests check to round-off.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from numba import njit
+
+from ..vec import dot, scale, sub
+from .base import Term
+
+
+@njit(inline="always")
+def _pressure_pair(dx, r, w, dw, P, m_i, m_j, rho_i, rho_j, p_i, p_j):
+    return scale(-m_j * (p_i / (rho_i * rho_i) + p_j / (rho_j * rho_j)) * dw / r, dx)
+
+
+@njit(inline="always")
+def _monaghan_pi(vr, r, c_i, c_j, rho_i, rho_j, alpha, beta, h):
+    """Pi_ij of Monaghan (1992), vr = v_ij . x_ij; zero for receding pairs."""
+    if vr >= 0.0:
+        return 0.0
+    mu = h * vr / (r * r + 0.01 * h * h)
+    return (-alpha * 0.5 * (c_i + c_j) * mu + beta * mu * mu) / (0.5 * (rho_i + rho_j))
+
+
+@njit(inline="always")
+def _artificial_viscosity_pair(dx, r, w, dw, P, m_i, m_j, rho_i, rho_j, v_i, v_j, c_i, c_j):
+    vr = dot(sub(v_i, v_j), dx)
+    pi_ij = _monaghan_pi(vr, r, c_i, c_j, rho_i, rho_j, P[0], P[1], P[2])
+    return scale(-m_j * pi_ij * dw / r, dx)
+
+
+@dataclass(frozen=True, kw_only=True)
+class PressureGradient(Term):
+    """Symmetric SPH pressure gradient (no parameters)."""
+
+    name = "pressure gradient"
+    reads = ("m", "rho", "p")
+    writes = ("dv",)
+    body = _pressure_pair
+    equation = "dv_i/dt = -sum_j m_j (p_i/rho_i^2 + p_j/rho_j^2) grad_i W_ij"
+    reference = "Manenti et al. eq. 6"
+
+
+@dataclass(frozen=True, kw_only=True)
+class ArtificialViscosity(Term):
+    """Monaghan artificial viscosity; alpha, beta dimensionless, h the smoothing length [m]."""
+
+    alpha: float
+    beta: float
+    h: float
+    name = "Monaghan artificial viscosity"
+    reads = ("m", "rho", "v", "c")   # body order: m, rho, v, c
+    writes = ("dv",)
+    body = _artificial_viscosity_pair
+    equation = "dv_i/dt = -sum_j m_j Pi_ij grad_i W_ij,  Pi_ij = (-alpha cbar mu_ij + beta mu_ij^2)/rhobar"
+    reference = "Monaghan 1992 eq. 4.2"
+
+    def __post_init__(self):
+        if self.alpha < 0 or self.beta < 0:
+            raise ValueError(f"artificial viscosity: alpha and beta must be >= 0, got {self.alpha}, {self.beta}")
+        if self.h <= 0:
+            raise ValueError(f"artificial viscosity: h must be > 0, got {self.h}")
+
+    def params(self):
+        return (float(self.alpha), float(self.beta), float(self.h))
+
+    def describe(self):
+        return f"{super().describe()} with alpha = {self.alpha:g}, beta = {self.beta:g}"
