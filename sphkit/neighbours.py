@@ -163,7 +163,7 @@ class CellList(NeighbourSearch):
     def _search(self, x, radius, r2, lo, hi) -> NeighbourList:
         n, dim = x.shape
         h = radius * (1.0 + _CELL_SLACK)
-        inv_h = 1.0 / h  # finite: h >= radius > 1e-154 since r2 > 0
+        inv_h = 1.0 / h  # finite: r2 > 0 implies radius > 1e-162
         shape = [1, 1, 1]
         for d in range(dim):
             cells_d = (float(hi[d]) - float(lo[d])) * inv_h  # same arithmetic as cell_ids

@@ -169,7 +169,7 @@ class Simulation:
                     f"(step {self.step_count}); first: id {i} ({self.plan.phase_names[F.phase[i]]}) "
                     f"last near x = {self._good['x'][i].tolist()}")
         if self.plan.boundary is not None:
-            out = self.plan.boundary.penetrations(F.x[:n])
+            out = self.plan.boundary.penetrations(F.x[:n], self.scene.dx)
             what = "went through a wall"
         else:
             lo, up = np.asarray(self.scene.lower), np.asarray(self.scene.upper)

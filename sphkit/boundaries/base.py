@@ -29,6 +29,7 @@ class BoundaryModel:
     def fluid_terms(self, fluid_terms: list) -> list:
         raise NotImplementedError
 
-    def penetrations(self, x: np.ndarray) -> np.ndarray:
-        """Indices of fluid particles (rows of x) on the wrong side of a wall."""
+    def penetrations(self, x: np.ndarray, dx: float) -> np.ndarray:
+        """Indices of fluid particles (rows of x) on the wrong side of a wall; dx [m] is
+        the particle spacing."""
         raise NotImplementedError

@@ -105,8 +105,10 @@ class DummyParticles(BoundaryModel):
     def fields(self):
         return {"sw", "swp", "swr", "swv", "vw"}
 
-    def penetrations(self, x):
-        lo, up = np.asarray(self.lower), np.asarray(self.upper)
+    def penetrations(self, x, dx):
+        """Fluid particles past the first row of wall particles (dx/2 outside the tank
+        line): at the wall line itself a fluid particle is still in contact, not through."""
+        lo, up = np.asarray(self.lower) - 0.5 * dx, np.asarray(self.upper) + 0.5 * dx
         bad = (x < lo) | (x > up)
         if self.open_top:
             bad[:, -1] = x[:, -1] < lo[-1]

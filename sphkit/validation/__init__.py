@@ -1,0 +1,1 @@
+"""Reduced observables and reference solutions used by validation tests and studies."""
