@@ -129,7 +129,7 @@ class NeighbourSearch(abc.ABC):
 
 @dataclass(frozen=True, kw_only=True)
 class AllPairs(NeighbourSearch):
-    """O(N**2) reference: tests every pair (numba, parallel over i). For tests only."""
+    """O(N**2) reference: tests every pair (serial numba loops). For tests and small N."""
 
     def _search(self, x, radius, r2, lo, hi) -> NeighbourList:
         n = x.shape[0]

@@ -80,6 +80,7 @@ class Runner:
         self.run_path = self.out / RUN_FILE
         self.ckpt_path = self.out / CHECKPOINT_FILE
         self.frames = 0
+        self.last_frame_time = -math.inf
         self.next_gauge = 0.0
         self.wall_before = 0.0
         self.compile_seconds = 0.0
@@ -102,6 +103,9 @@ class Runner:
 
     # ---- output ------------------------------------------------------------------------
     def _write_frame(self, dt):
+        if self.frames and self.sim.t <= self.last_frame_time:
+            return                         # e.g. the last good state is already the last frame
+        self.last_frame_time = self.sim.t
         x, fields = frame_arrays(self.sim)
         self.writer.write_frame(time=self.sim.t, step=self.sim.step_count, dt=dt, points=x, fields=fields)
         self.frames += 1
@@ -109,6 +113,7 @@ class Runner:
         write_checkpoint(self.ckpt_path, arrays=arrays, state={
             **clock, "frames": self.frames, "next_gauge": self.next_gauge,
             "wall_seconds": self.wall_before + self._elapsed(), "compile_seconds": self.compile_seconds,
+            "evaluations": self.sim.diag.evaluations, "neighbour_builds": self.sim.diag.builds,
             "scene": self.scene.text})
 
     def _sample_gauges(self):
@@ -129,6 +134,9 @@ class Runner:
                              f"(scene text differs); resume with the same scene and --set values")
         self.sim.load_state(arrays, state)
         self.frames = int(state["frames"])
+        self.last_frame_time = self.sim.t
+        self.sim.diag.evaluations = int(state["evaluations"])
+        self.sim.diag.builds = int(state["neighbour_builds"])
         self.next_gauge = float(state["next_gauge"])
         self.wall_before = float(state["wall_seconds"])
         self.compile_seconds = float(state["compile_seconds"])

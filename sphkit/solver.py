@@ -62,6 +62,7 @@ class Simulation:
         self.diag = Diagnostics()
         self.neighbours = None
         self._x_built = None
+        self.save_good()
 
     # ---- set-up --------------------------------------------------------------------
     def _build_particles(self):

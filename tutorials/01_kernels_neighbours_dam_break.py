@@ -39,7 +39,6 @@ matplotlib.use("Agg")  # write files, never open windows (also works on CI machi
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-import sphkit  # noqa: E402,F401
 from sphkit.io import open_run  # noqa: E402
 from sphkit.kernels import KERNELS  # noqa: E402
 from sphkit.neighbours import AllPairs, CellList  # noqa: E402
@@ -175,9 +174,10 @@ plt.close(fig)
 # trapezoidal rule's error), so the normalisations sigma_d are right. On the lattice the
 # quintic spline is the most accurate (its support 3h holds many particles), the cubic
 # spline is within about 1e-4 for the sum but about 1 % off in the gradient, and the
-# Wendland C2 kernel overestimates the sum by about 1 % at h = 1.3 dx and converges to 1
-# from above as h/dx grows (right panel of `kernels.png`). These small deficits are the
-# price of a compact support; in a flow the particles are not on a lattice anyway, which
+# Wendland C2 kernel overestimates the sum by about 1 % at h = 1.3 dx (and the gradient
+# identity is about 3 % low); its sum converges to 1 from above as h/dx grows (right
+# panel of `kernels.png`). These small errors are the price of a compact support with
+# few neighbours. In a flow the particles are not on a lattice anyway, which
 # is why the momentum equation uses the symmetric form sum_j m_j (p_i/rho_i^2 +
 # p_j/rho_j^2) grad W_ij that conserves momentum whatever the sums are.
 
@@ -372,8 +372,10 @@ next_report = [0.0]
 
 
 def progress(t, t_end, steps, dt, limit):
+    """Called by the runner after every step: print a line every 0.1 s of simulated time."""
     if t >= next_report[0] - 1e-12:
-        print(f"   t = {t:5.3f} s, step {steps:6d}, dt = {dt:.2e} s (limited by {limit})", flush=True)
+        print(f"   t = {t:5.3f} s  step {steps:6d}  {time.perf_counter() - wall0:6.1f} s elapsed",
+              flush=True)
         next_report[0] += 0.1
 
 
@@ -532,7 +534,7 @@ if not valid.all():
 styles = {"Martin & Moyce 1952, a = 57.2 mm": "s", "Martin & Moyce 1952, a = 28.6 mm": "^",
           "Koshizuka & Oka 1996 (MPS)": "o"}
 for label, (T_ref, Z_ref) in references.items():
-    shown = T_ref <= T_sph[-1] + 0.5
+    shown = T_ref <= T_sph[-1] + 0.3
     ax.plot(T_ref[shown], Z_ref[shown], styles[label], mfc="none", ms=7, label=label)
 T_line = np.linspace(0.0, T_sph[-1], 50)
 ax.plot(T_line, 1.0 + 2.0 * T_line, "--", color="0.5", lw=1, label="Ritter bound Z = 1 + 2T")
@@ -544,26 +546,35 @@ fig.tight_layout()
 fig.savefig(OUT / "dam_break_front.png", dpi=120)
 plt.close(fig)
 
-fig, axs = plt.subplots(1, len(snapshots), figsize=(4 * len(snapshots), 3.4), squeeze=False)
+fig, axs = plt.subplots(1, len(snapshots), figsize=(3.6 * len(snapshots) + 1, 2.6), squeeze=False,
+                        layout="constrained")
 for ax, (t, x, bulk, front, p, walls) in zip(axs[0], snapshots.values()):
     ax.plot(walls[:, 0], walls[:, 1], ".", color="0.7", ms=1)
     sc = ax.scatter(x[bulk, 0], x[bulk, 1], c=p[bulk] / 1e3, s=2, cmap="viridis", vmin=0.0, vmax=20.0)
     ax.plot(x[~bulk, 0], x[~bulk, 1], ".", color="tab:red", ms=3)
     ax.axvline(front, color="tab:red", ls="--", lw=1)
     ax.set(xlim=(-0.3, 4.3), ylim=(-0.3, 2.3), aspect="equal", title=f"t = {t:.2f} s")
-fig.colorbar(sc, ax=axs[0].tolist(), label="pressure [kPa]", shrink=0.8)
+fig.colorbar(sc, ax=axs[0].tolist(), label="pressure [kPa]")
 fig.savefig(OUT / "dam_break_snapshots.png", dpi=120)
 plt.close(fig)
 print(f"   wrote {OUT / 'dam_break_front.png'} and {OUT / 'dam_break_snapshots.png'}")
 
 # %% [markdown]
-# What to expect: the SPH front runs ahead of Martin & Moyce's measurements. Part of this
-# is the experiment (the column was released by removing a barrier, which takes time, and
-# the real floor has friction, which our free-slip-like dummy walls at this resolution
-# hardly have); Koshizuka & Oka's computed front, which also starts from an
-# instantaneous release, is closer to ours. All curves stay below the Ritter bound. Run
-# the tutorial with `SPHKIT_TUTORIAL_DX=0.02` (about 5000 water particles) to see how the
-# front changes with resolution.
+# What to expect (numbers from dx = 0.04, 0.03 and 0.02 m at t_end = 0.6 s): the SPH
+# front runs ahead of Martin & Moyce's measurements by about 0.1 to 0.2 a, and it does
+# so from the start: most of the lead builds up during the acceleration phase, T < 1.2.
+# A lead of this kind is expected. In the experiment the column was released by
+# removing a barrier, which takes a finite time, while the simulation releases it
+# instantaneously. Koshizuka & Oka's computation, also released instantaneously, agrees
+# with ours to within about 0.05 up to T = 0.8 and falls behind later. Every curve stays
+# well below the Ritter bound.
+#
+# Refining does *not* bring the front closer to the measurements: the mean |dZ| against
+# Martin & Moyce (a = 57.2 mm) grows from about 0.13 at dx = 0.04 m to about 0.19 at
+# dx = 0.02 m. Monaghan's artificial viscosity scales with alpha c0 h, so a coarse run
+# damps the surge more and happens to land closer to the experiment. A good match at one
+# coarse resolution is not a validation; always look at the trend with dx. Try
+# `SPHKIT_TUTORIAL_DX=0.02` (5000 water particles, about a minute on two cores).
 
 
 # %% [markdown]

@@ -64,7 +64,7 @@ def bounding_box(x):
     return -1, lo, hi
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True)
 def cell_ids(x, lo, inv_h, n0, n1, n2, cell):
     """Write the linear cell id of every particle into ``cell`` (N,) int64.
 
@@ -73,7 +73,7 @@ def cell_ids(x, lo, inv_h, n0, n1, n2, cell):
     ``x - lo >= 0`` holds exactly since ``lo`` is the minimum). ``inv_h`` must be finite.
     """
     n, dim = x.shape
-    for i in prange(n):
+    for i in range(n):  # serial: ~2 ns per particle, not worth a parallel region
         c0 = min(int(np.floor((x[i, 0] - lo[0]) * inv_h)), n0 - 1)
         c1 = 0
         c2 = 0
@@ -248,11 +248,13 @@ def transpose_rows(offsets, rows, bounds, cursor, index):
 
 
 # -- O(N^2) reference ------------------------------------------------------------------------
-@njit(cache=True, parallel=True)
+# Serial on purpose: the reference stays minimal, and parallel regions cost compile time
+# (about 1-2 s each on a cold cache).
+@njit(cache=True)
 def all_pairs_count(x, r2, counts):
     """Reference pass 1 over all pairs: ``counts[i]`` = number of neighbours of i."""
     n, dim = x.shape
-    for i in prange(n):
+    for i in range(n):
         m = 0
         for j in range(n):
             d2 = 0.0
@@ -264,11 +266,11 @@ def all_pairs_count(x, r2, counts):
         counts[i] = m
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True)
 def all_pairs_fill(x, r2, offsets, index):
     """Reference pass 2: neighbours of i in ascending j into ``index[offsets[i]:...]``."""
     n, dim = x.shape
-    for i in prange(n):
+    for i in range(n):
         w = offsets[i]
         for j in range(n):
             d2 = 0.0

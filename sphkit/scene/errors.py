@@ -1,6 +1,8 @@
 """Readable scene errors: "<file>: <key>: expected <what>, got <value>"."""
 from __future__ import annotations
 
+import math
+
 
 class SceneError(ValueError):
     """An invalid scene. The CLI prints the message and exits with code 2."""
@@ -13,7 +15,8 @@ class Checker:
         if not isinstance(table, dict):
             raise SceneError(f"{where}: {key or '<top>'}: expected a table, got {table!r}")
         self.where, self.table, self.key = where, table, key
-        self.used: set[str] = set()
+        self.used: set[str] = set()      # keys read
+        self.known: set[str] = set()     # keys asked about (read or optional)
 
     def path(self, name: str) -> str:
         return f"{self.key}.{name}" if self.key else name
@@ -22,19 +25,25 @@ class Checker:
         return SceneError(f"{self.where}: {self.path(name)}: expected {expected}, got {got!r}")
 
     def has(self, name: str) -> bool:
+        self.known.add(name)
         return name in self.table
 
     def get(self, name, kind, default=..., *, positive=False, nonneg=False, choices=None, length=None):
         self.used.add(name)
+        self.known.add(name)
         if name not in self.table:
             if default is ...:
-                raise SceneError(f"{self.where}: {self.path(name)}: required key is missing")
+                raise SceneError(f"{self.where}: {self.path(name)}: expected a value, "
+                                 f"but this required key is missing")
             return default
         value = self.table[name]
         if kind is float:
             if isinstance(value, bool) or not isinstance(value, (int, float)):
                 raise self.fail(name, "a number", value)
             value = float(value)
+            if not math.isfinite(value):
+                bound = " > 0" if positive else " >= 0" if nonneg else ""
+                raise self.fail(name, f"a finite number{bound}", value)
             if positive and not value > 0:
                 raise self.fail(name, "a number > 0", value)
             if nonneg and not value >= 0:
@@ -58,6 +67,8 @@ class Checker:
             if not ok or (length is not None and len(value) != length):
                 n = f"{length} " if length is not None else ""
                 raise self.fail(name, f"a list of {n}numbers", value)
+            if not all(math.isfinite(a) for a in value):
+                raise self.fail(name, "a list of finite numbers", value)
             value = tuple(float(a) for a in value)
         elif kind is dict:
             if not isinstance(value, dict):
@@ -69,10 +80,14 @@ class Checker:
 
     def sub(self, name) -> "Checker":
         self.used.add(name)
+        self.known.add(name)
+        if name not in self.table:
+            raise SceneError(f"{self.where}: {self.path(name)}: expected a table, "
+                             f"but this required table is missing")
         return Checker(self.where, self.table[name], self.path(name))
 
     def done(self):
         unknown = sorted(set(self.table) - self.used)
         if unknown:
-            known = ", ".join(sorted(self.used)) or "none"
+            known = ", ".join(sorted(self.known)) or "none"
             raise SceneError(f"{self.where}: {self.path(unknown[0])}: unknown key (known here: {known})")

@@ -93,8 +93,8 @@ def _region(c: Checker, dim: int) -> Region:
         if shape == "ring" and not inner < radius:
             raise c.fail("inner", f"a radius < radius = {radius}", inner)
         layout = c.get("layout", str, "lattice", choices=("lattice", "polar"))
-        nr = c.get("n_radial", int, 0, positive=layout == "polar") if layout == "polar" else 0
-        nt = c.get("n_tangential", int, 0, positive=layout == "polar") if layout == "polar" else 0
+        nr = c.get("n_radial", int, positive=True) if layout == "polar" else 0
+        nt = c.get("n_tangential", int, positive=True) if layout == "polar" else 0
         if layout == "polar" and dim != 2:
             raise c.fail("layout", "'lattice' (polar layout is 2D only)", layout)
         r = Region(shape=shape, center=center, radius=radius, inner=inner, layout=layout,
