@@ -147,6 +147,16 @@ def run_child(cmd: list[str], env: dict, log: Path, timeout: float) -> dict:
     return rec
 
 
+def source_fingerprint() -> str:
+    """sha1 of every ``sphkit/**/*.py`` (others may edit the package during a benchmark)."""
+    import hashlib
+    h = hashlib.sha1()
+    for f in sorted((REPO / "sphkit").rglob("*.py")):
+        h.update(str(f.relative_to(REPO)).encode())
+        h.update(f.read_bytes())
+    return h.hexdigest()[:12]
+
+
 def fresh_env(**extra) -> dict:
     env = dict(os.environ)
     for k in ("SPHKIT_CACHE_DIR", "NUMBA_CACHE_DIR", "NUMBA_NUM_THREADS", "OMP_NUM_THREADS",
@@ -182,12 +192,25 @@ def sphkit_worker(a) -> None:
         import cProfile       # numba dispatchers show up in it under their Python names
         prof = cProfile.Profile()
         prof.enable()
-    summary = runner.run()
+    from sphkit.runner import RunSummary
+    from sphkit.solver import SimulationError
+    status = "completed"
+    try:
+        summary = runner.run()
+    except SimulationError as exc:     # keep the timing of the steps done until then
+        sim = runner.sim
+        status = "unstable: " + str(exc).splitlines()[0]
+        summary = RunSummary(path=runner.run_path, steps=sim.step_count, frames=runner.frames,
+                             particles=sim.n, fluid_particles=sim.n_fluid,
+                             wall_seconds=time.perf_counter() - runner._t0,
+                             compile_seconds=runner.compile_seconds, t=sim.t,
+                             dt_limit=sim.diag.dt_limit)
     if prof is not None:
         prof.disable()
         prof.dump_stats(a.profile)
     sim = runner.sim
     out = {
+        "status": status, "sphkit_source": source_fingerprint(),
         "fluid": summary.fluid_particles, "total": summary.particles, "steps": summary.steps,
         "t_reached": summary.t, "wall_s": summary.wall_seconds,
         "first_step_s": summary.compile_seconds,
@@ -285,7 +308,7 @@ def sphkit_runs(args, work: Path, records: list) -> None:
                     records.append(rec)
                     shutil.rmtree(work / "runs" / f"{tag}-{phase}", ignore_errors=True)
                     print(f"{tag:32s} {phase}: " + (rec.get("error", "").splitlines()[-1:] or [
-                        f"steps {rec['steps']}, wall {rec['wall_s']:.1f} s, "
+                        f"{rec['status']}, steps {rec['steps']}, wall {rec['wall_s']:.1f} s, "
                         f"{rec['particle_steps_per_s']:.3g} p-steps/s, first step after "
                         f"{rec['time_to_first_step_s']:.1f} s, {rec['max_rss_mib']:.0f} MiB, "
                         f"load {rec['load_before'][0]:.2f}->{rec['load_after'][0]:.2f}"])[0],
@@ -421,7 +444,7 @@ def write_outputs(args, meta: dict, records: list, profs: list, results: Path) -
     doc = {**meta, "records": records,
            "profiles": [{k: v for k, v in p.items() if k != "top"} for p in profs]}
     (results / "dam_break_2d.json").write_text(json.dumps(doc, indent=1, default=str))
-    cols = ["code", "variant", "mode", "dx", "integrator", "threads", "phase", "t_end", "fluid",
+    cols = ["code", "status", "variant", "mode", "dx", "integrator", "threads", "phase", "t_end", "fluid",
             "total", "steps", "t_reached", "wall_s", "first_step_s", "particle_steps_per_s",
             "time_to_first_step_s", "setup_s", "cpu_s", "max_rss_mib", "process_wall_s",
             "load_before", "load_after", "evaluations", "neighbour_builds", "returncode",
@@ -447,7 +470,10 @@ def markdown(meta: dict, records: list, profs: list) -> str:
          f"numpy {m['numpy']}, numba {m['numba']}  ",
          f"Command: `{meta['command']}` (in `{meta['cwd']}`)  ",
          f"Load average (1 min) at start / end of the benchmark: {meta['load_start'][0]:.2f} / "
-         f"{meta['load_end'][0]:.2f}; duration {meta['duration_s']:.0f} s", ""]
+         f"{meta['load_end'][0]:.2f}; duration {meta['duration_s']:.0f} s  ",
+         f"sphkit sources (sha1 of sphkit/**/*.py): {meta['sphkit_source_start']} at the start, "
+         f"{meta['sphkit_source_end']} at the end; seen by the runs: "
+         + ", ".join(sorted({r['sphkit_source'] for r in records if r.get('sphkit_source')})), ""]
     sk = [r for r in records if r["code"] == "sphkit"]
     key = lambda r: (r["dx"], r["integrator"], r["threads"])  # noqa: E731
     cold = {key(r): r for r in sk if r["phase"] == "cold"}
@@ -463,8 +489,13 @@ def markdown(meta: dict, records: list, profs: list) -> str:
             L.append(f"| {r['dx']} | {r['integrator']} | {r['threads']} | failed: "
                      f"{r['error'].splitlines()[-1]} |||||||||")
             continue
+        steps = str(r["steps"])
+        if c and c.get("generated_module") != r.get("generated_module"):
+            steps += " (sources changed after the cold run: recompiled)"
+        if r.get("status", "completed") != "completed":
+            steps += f" (**unstable at t = {r['t_reached']:.4g} s**)"
         L.append(f"| {r['dx']} | {r['integrator']} | {r['threads']} | {r['fluid']} | {r['total']} "
-                 f"| {r['steps']} | {r['wall_s']:.1f} | {r['particle_steps_per_s']:.3g} "
+                 f"| {steps} | {r['wall_s']:.1f} | {r['particle_steps_per_s']:.3g} "
                  f"| {r['particle_steps_per_s'] * r['evaluations'] / r['steps']:.3g} "
                  f"| {r['cpu_s']:.1f} | {fmt(c.get('time_to_first_step_s'), '.1f')} "
                  f"({fmt(c.get('first_step_s'), '.1f')}) | {r['time_to_first_step_s']:.2f} "
@@ -568,7 +599,7 @@ def main() -> None:
             "command": shlex.join([Path(sys.executable).name] + sys.argv), "cwd": os.getcwd(),
             "python_executable": sys.executable, "machine": machine_info(),
             "load_start": loadavg(), "t_end": a.t_end, "cold_t_end": a.cold_t_end,
-            "scene": SCENE, "work": str(work)}
+            "scene": SCENE, "work": str(work), "sphkit_source_start": source_fingerprint()}
     print(f"scratch: {work}; load {meta['load_start']}", flush=True)
     records: list = []
     sphkit_runs(a, work, records)
@@ -576,6 +607,7 @@ def main() -> None:
         pysph_runs(a, work, records)
     profs = [profile_run(a, work, a.results, nt) for nt in a.profile_threads] if a.profile else []
     meta["load_end"] = loadavg()
+    meta["sphkit_source_end"] = source_fingerprint()
     meta["duration_s"] = time.time() - t0
     write_outputs(a, meta, records, profs, a.results)
     print((a.results / "dam_break_2d.md").read_text())

@@ -30,6 +30,15 @@ def time_step_limits(sim) -> dict[str, float]:
     return limits
 
 
+def _clip(sim, dt_max: float) -> float:
+    """The stable step, shortened to dt_max (to land on an output time) if need be."""
+    dt = sim.time_step()
+    if dt_max < dt:
+        sim.diag.dt_limit = "output"
+        return dt_max
+    return dt
+
+
 @dataclass(frozen=True, kw_only=True)
 class ForwardEuler:
     """The paper's first-order explicit scheme (semi-implicit Euler):
@@ -44,7 +53,7 @@ class ForwardEuler:
     def step(self, sim, dt_max: float) -> float:
         F, R, n = sim.F, sim.R, sim.n_fluid
         sim.evaluate()
-        dt = min(sim.time_step(), dt_max)
+        dt = _clip(sim, dt_max)
         F.v[:n] += dt * R.dv[:n]
         F.x[:n] += dt * (F.v[:n] + R.xsph[:n] if len(R.xsph) else F.v[:n])
         F.rho[:n] += dt * R.drho[:n]
@@ -67,7 +76,7 @@ class Symplectic:
     def step(self, sim, dt_max: float) -> float:
         F, R, n = sim.F, sim.R, sim.n_fluid
         sim.evaluate()
-        dt = min(sim.time_step(), dt_max)
+        dt = _clip(sim, dt_max)
         x0, v0, rho0 = F.x[:n].copy(), F.v[:n].copy(), F.rho[:n].copy()
         e0 = F.e[:n].copy() if len(F.e) else None
         adv = v0 + R.xsph[:n] if len(R.xsph) else v0

@@ -25,7 +25,7 @@ from .fields import ALWAYS
 from .kernels import kernel_from_name
 from .scene import Scene
 from .stages import EosOp, GatherStage, MapItem, MapStage, PairRule
-from .terms import (XSPH, ArtificialViscosity, Continuity, EnergyEquation, Gravity,
+from .terms import (XSPH, ArtificialViscosity, Continuity, ContinuityVolume, EnergyEquation, Gravity,
                     LaminarViscosity, LaminarViscosityWall, PressureGradient,
                     PressureSmoothing, PressureSmoothingSum)
 
@@ -126,10 +126,12 @@ def _term_dict(t) -> dict:
 
 
 def _pair_terms(a, b, h, wall: bool):
-    """Terms acting on fluid phase a from phase b (b is None for walls)."""
+    """Terms acting on fluid phase a from phase b (b is None for walls). Across an
+    interface between two phases the continuity equation takes its volume form."""
     alpha = a.alpha if wall else 0.5 * (a.alpha + b.alpha)
     beta = a.beta if wall else 0.5 * (a.beta + b.beta)
-    terms = [Continuity(), PressureGradient()]
+    across = not wall and b is not a
+    terms = [ContinuityVolume() if across else Continuity(), PressureGradient()]
     if alpha > 0 or beta > 0:
         terms.append(ArtificialViscosity(alpha=alpha, beta=beta, h=h))
     if wall:

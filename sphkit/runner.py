@@ -114,6 +114,7 @@ class Runner:
             **clock, "frames": self.frames, "next_gauge": self.next_gauge,
             "wall_seconds": self.wall_before + self._elapsed(), "compile_seconds": self.compile_seconds,
             "evaluations": self.sim.diag.evaluations, "neighbour_builds": self.sim.diag.builds,
+            "limit_steps": json.dumps(self.sim.diag.limit_steps),
             "scene": self.scene.text})
 
     def _sample_gauges(self):
@@ -137,6 +138,7 @@ class Runner:
         self.last_frame_time = self.sim.t
         self.sim.diag.evaluations = int(state["evaluations"])
         self.sim.diag.builds = int(state["neighbour_builds"])
+        self.sim.diag.limit_steps = json.loads(state["limit_steps"])
         self.next_gauge = float(state["next_gauge"])
         self.wall_before = float(state["wall_seconds"])
         self.compile_seconds = float(state["compile_seconds"])
@@ -189,12 +191,13 @@ class Runner:
         attrs = dict(steps=sim.step_count, particles=sim.n, fluid_particles=sim.n_fluid,
                      wall_seconds=wall, compile_seconds=self.compile_seconds,
                      evaluations=sim.diag.evaluations, neighbour_builds=sim.diag.builds,
-                     t_end=sim.t, dt_limit=sim.diag.dt_limit, status=failed or "completed")
+                     t_end=sim.t, dt_limit=sim.diag.dominant_limit,
+                     dt_limit_steps=json.dumps(sim.diag.limit_steps), status=failed or "completed")
         self.writer.set_attrs(**attrs)
         self.writer.close()
         return RunSummary(path=self.run_path, steps=sim.step_count, frames=self.frames,
                           particles=sim.n, fluid_particles=sim.n_fluid, wall_seconds=wall,
-                          compile_seconds=self.compile_seconds, t=sim.t, dt_limit=sim.diag.dt_limit)
+                          compile_seconds=self.compile_seconds, t=sim.t, dt_limit=sim.diag.dominant_limit)
 
 
 def run_scene(scene: Scene, out, **kwargs) -> RunSummary:

@@ -7,7 +7,7 @@ restoring (and, in :func:`run`, writing) the last good state.
 from __future__ import annotations
 
 import time as _time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -31,6 +31,7 @@ class SimulationError(RuntimeError):
 
 
 STATE = ("x", "v", "rho", "e")      # what a checkpoint must hold (the rest is derived)
+DT_COLLAPSE = 1e-6                  # a step this much shorter than the first one means blow-up
 SKIN = 0.15                         # Verlet skin, as a fraction of the support radius
 
 
@@ -39,6 +40,12 @@ class Diagnostics:
     dt_limit: str = ""
     evaluations: int = 0
     builds: int = 0
+    limit_steps: dict = field(default_factory=dict)   # steps limited by each criterion
+
+    @property
+    def dominant_limit(self) -> str:
+        physical = {k: n for k, n in self.limit_steps.items() if k != "output"}
+        return max(physical, key=physical.get) if physical else self.dt_limit
 
 
 class Simulation:
@@ -62,6 +69,7 @@ class Simulation:
         self.diag = Diagnostics()
         self.neighbours = None
         self._x_built = None
+        self._dt_first = 0.0
         self.save_good()
 
     # ---- set-up --------------------------------------------------------------------
@@ -152,6 +160,9 @@ class Simulation:
     # ---- stepping and checks -----------------------------------------------------
     def step(self, dt_max: float = np.inf) -> float:
         dt = self.integrator.step(self, dt_max)
+        self.diag.limit_steps[self.diag.dt_limit] = self.diag.limit_steps.get(self.diag.dt_limit, 0) + 1
+        if self.step_count == 0 or self._dt_first == 0.0:
+            self._dt_first = dt
         self.t += dt
         self.step_count += 1
         self.dt_prev = dt
@@ -169,6 +180,14 @@ class Simulation:
                     f"{int(bad.sum())} particles have non-finite {name} at t = {self.t:.6g} s "
                     f"(step {self.step_count}); first: id {i} ({self.plan.phase_names[F.phase[i]]}) "
                     f"last near x = {self._good['x'][i].tolist()}")
+        if self.dt_prev < DT_COLLAPSE * self._dt_first and self.diag.dt_limit != "output":
+            speed = np.linalg.norm(F.v[:n], axis=1)
+            i = int(np.argmax(speed))
+            raise SimulationError(
+                f"the time step collapsed to {self.dt_prev:.3g} s (limited by {self.diag.dt_limit}; "
+                f"the first step was {self._dt_first:.3g} s) at t = {self.t:.6g} s (step {self.step_count}); "
+                f"fastest particle id {i} at x = {F.x[i].tolist()} with |v| = {speed[i]:.3g} m/s, "
+                f"rho = {F.rho[i]:.4g}")
         if self.plan.boundary is not None:
             out = self.plan.boundary.penetrations(F.x[:n], self.scene.dx)
             what = "went through a wall"

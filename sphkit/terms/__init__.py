@@ -1,6 +1,6 @@
 """Rate terms, one class per term of the balance equations, named after the literature."""
 from .base import Term
-from .continuity import Continuity
+from .continuity import Continuity, ContinuityVolume
 from .energy import EnergyEquation
 from .gravity import Gravity
 from .momentum import ArtificialViscosity, PressureGradient
@@ -9,7 +9,7 @@ from .viscosity import LaminarViscosity, LaminarViscosityWall
 from .xsph import XSPH
 
 __all__ = [
-    "Term", "Continuity", "EnergyEquation", "Gravity", "ArtificialViscosity",
+    "Term", "Continuity", "ContinuityVolume", "EnergyEquation", "Gravity", "ArtificialViscosity",
     "PressureGradient", "PressureSmoothing", "PressureSmoothingSum", "LaminarViscosity",
     "LaminarViscosityWall", "XSPH",
 ]

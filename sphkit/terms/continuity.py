@@ -29,3 +29,27 @@ class Continuity(Term):
     body = _continuity_pair
     equation = "d rho_i/dt = sum_j m_j (v_i - v_j) . grad_i W_ij"
     reference = "Manenti et al. eq. 5; Monaghan 1992"
+
+
+@njit(inline="always")
+def _continuity_volume_pair(dx, r, w, dw, P, m_i, m_j, rho_i, rho_j, v_i, v_j):
+    return rho_i * m_j / rho_j * dot(sub(v_i, v_j), dx) * dw / r
+
+
+@dataclass(frozen=True, kw_only=True)
+class ContinuityVolume(Term):
+    """Volume-weighted continuity for pairs across an interface between two phases of
+    different density (Colagrossi & Landrini 2003, J. Comput. Phys. 191:448-475, eq. 2.5):
+
+        d rho_i/dt = rho_i sum_j (m_j / rho_j) (v_i - v_j) . grad_i W_ij     [kg/m3/s]
+
+    Each neighbour contributes through its volume, not its mass, so a heavy neighbour does
+    not drive the density of a light particle negative (in Sod's tube the mass form of
+    eq. 5 takes the first low-density particle to rho < 0 within a few steps)."""
+
+    name = "continuity (volume form, across phases)"
+    reads = ("m", "rho", "v")
+    writes = ("drho",)
+    body = _continuity_volume_pair
+    equation = "d rho_i/dt = rho_i sum_j (m_j/rho_j) (v_i - v_j) . grad_i W_ij"
+    reference = "Colagrossi & Landrini 2003 eq. 2.5"
