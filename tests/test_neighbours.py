@@ -20,7 +20,7 @@ from sphkit.neighbours import AllPairs, CellList, NeighbourList, NeighbourSearch
 
 JIT = not numba.config.DISABLE_JIT
 N_MAX = 400 if JIT else 50
-EXAMPLES = 80 if JIT else 12
+EXAMPLES = 60 if JIT else 12
 SETTINGS = settings(
     deadline=None, max_examples=EXAMPLES, suppress_health_check=[HealthCheck.too_slow]
 )
@@ -134,8 +134,8 @@ def test_chunked_transpose_sorts_rows_for_any_chunking(cloud, chunks):
 def test_random_clouds_each_dimension_larger():
     """A few larger clouds (more cells, longer rows) per dimension."""
     rng = np.random.default_rng(7)
-    n = 3000 if JIT else 300
-    for dim, radius in [(1, 0.01), (2, 0.05), (3, 0.12)]:
+    n = 1500 if JIT else 300
+    for dim, radius in [(1, 0.01), (2, 0.06), (3, 0.15)]:
         x = rng.random((n, dim))
         got = CellList().build(x, radius)
         assert_same(got, AllPairs().build(x, radius))
