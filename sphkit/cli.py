@@ -126,5 +126,20 @@ def simulate(scene, out, t_end, sets, resume, force):
     click.echo(f"result: {summary.path}  (open it in ParaView >= 5.12, or read it with sphkit.io.open_run)")
 
 
+@main.command()
+@click.argument("run", type=click.Path(exists=True))
+@click.option("--host", default="127.0.0.1", show_default=True, help="Address to bind.")
+@click.option("--port", default=8080, show_default=True, type=int,
+              help="Port to try first (viser moves to a free one; the bound URL is printed).")
+def view(run, host, port):
+    """Replay RUN (a run.vtkhdf or its folder) in the browser (viser)."""
+    try:
+        from sphkit_viewer.app import serve
+    except ImportError as exc:          # the viewer extra is not installed
+        click.echo(f"error: the viewer needs its extra: pip install 'sphkit[viewer]' ({exc})", err=True)
+        sys.exit(2)
+    serve(run, host=host, port=port)
+
+
 if __name__ == "__main__":
     main()

@@ -35,7 +35,7 @@ def _sod(tmp_path, dx):
 def test_sod_shock_tube_l1_errors(tmp_path):
     summary, e = _sod(tmp_path, 0.005)
     assert summary.t == pytest.approx(0.2)
-    assert e["rho"] < 0.04 and e["u"] < 0.08 and e["p"] < 0.04
+    assert e["rho"] < 0.010 and e["u"] < 0.025 and e["p"] < 0.013   # measured 0.0075, 0.018, 0.0099
 
 
 @pytest.mark.slow
@@ -47,7 +47,7 @@ def test_sod_converges_with_resolution(tmp_path):
         print(f"sod dx={dx}: L1 rho {e['rho']:.4f} u {e['u']:.4f} p {e['p']:.4f}; "
               f"{summary.fluid_particles} particles, {summary.steps} steps, {summary.wall_seconds:.1f} s")
     for (_, coarse, _), (_, fine, _) in zip(rows, rows[1:]):
-        assert fine["rho"] < coarse["rho"] and fine["p"] < coarse["p"]
+        assert fine["rho"] < 0.7 * coarse["rho"] and fine["p"] < 0.7 * coarse["p"]   # ~first order
 
 
 def test_charge_in_vacuum_conserves_energy(tmp_path):

@@ -1,0 +1,1 @@
+"""sphkit_viewer: browser replay of sphkit runs (viser)."""
