@@ -626,19 +626,19 @@ _JWL_RTOL = 4.0 * 2.220446049250313e-16
 
 @numba.njit
 def _linear_pressure(rho, e, params):
-    rho0, eps, p0 = params
+    rho0, eps, p0 = params[0], params[1], params[2]
     return p0 + eps * (rho - rho0) / rho0
 
 
 @numba.njit
 def _linear_sound_speed(rho, e, params):
-    rho0, eps, p0 = params
+    rho0, eps, p0 = params[0], params[1], params[2]
     return math.sqrt(eps / rho0)
 
 
 @numba.njit
 def _linear_density(p, e, params):
-    rho0, eps, p0 = params
+    rho0, eps, p0 = params[0], params[1], params[2]
     rho = rho0 * (1.0 + (p - p0) / eps)
     if rho > 0.0:
         return rho
@@ -647,7 +647,7 @@ def _linear_density(p, e, params):
 
 @numba.njit
 def _tait_pressure(rho, e, params):
-    rho0, c0, gamma, p0, B = params
+    rho0, c0, gamma, p0, B = params[0], params[1], params[2], params[3], params[4]
     if not rho > 0.0:
         return math.nan
     return B * math.expm1(gamma * math.log1p((rho - rho0) / rho0)) + p0
@@ -655,7 +655,7 @@ def _tait_pressure(rho, e, params):
 
 @numba.njit
 def _tait_sound_speed(rho, e, params):
-    rho0, c0, gamma, p0, B = params
+    rho0, c0, gamma, p0, B = params[0], params[1], params[2], params[3], params[4]
     if not rho > 0.0:
         return math.nan
     return c0 * math.sqrt(math.pow(rho / rho0, gamma - 1.0))
@@ -663,7 +663,7 @@ def _tait_sound_speed(rho, e, params):
 
 @numba.njit
 def _tait_density(p, e, params):
-    rho0, c0, gamma, p0, B = params
+    rho0, c0, gamma, p0, B = params[0], params[1], params[2], params[3], params[4]
     y = (p - p0) / B
     if not y > -1.0:
         return math.nan
@@ -672,19 +672,19 @@ def _tait_density(p, e, params):
 
 @numba.njit
 def _ideal_gas_pressure(rho, e, params):
-    gamma, rho0, e0 = params
+    gamma, rho0, e0 = params[0], params[1], params[2]
     return (gamma - 1.0) * rho * max(e, 0.0)
 
 
 @numba.njit
 def _ideal_gas_sound_speed(rho, e, params):
-    gamma, rho0, e0 = params
+    gamma, rho0, e0 = params[0], params[1], params[2]
     return math.sqrt(gamma * (gamma - 1.0) * max(e, 0.0))
 
 
 @numba.njit
 def _ideal_gas_density(p, e, params):
-    gamma, rho0, e0 = params
+    gamma, rho0, e0 = params[0], params[1], params[2]
     ec = max(e, 0.0)
     if not (ec > 0.0 and p > 0.0):
         return math.nan
@@ -693,13 +693,13 @@ def _ideal_gas_density(p, e, params):
 
 @numba.njit
 def _stiffened_gas_pressure(rho, e, params):
-    gamma, p_inf, rho0, e0 = params
+    gamma, p_inf, rho0, e0 = params[0], params[1], params[2], params[3]
     return (gamma - 1.0) * rho * e - gamma * p_inf
 
 
 @numba.njit
 def _stiffened_gas_sound_speed(rho, e, params):
-    gamma, p_inf, rho0, e0 = params
+    gamma, p_inf, rho0, e0 = params[0], params[1], params[2], params[3]
     if not rho > 0.0:
         return math.nan
     p = (gamma - 1.0) * rho * e - gamma * p_inf
@@ -709,7 +709,7 @@ def _stiffened_gas_sound_speed(rho, e, params):
 
 @numba.njit
 def _stiffened_gas_density(p, e, params):
-    gamma, p_inf, rho0, e0 = params
+    gamma, p_inf, rho0, e0 = params[0], params[1], params[2], params[3]
     num = p + gamma * p_inf
     if not (e > 0.0 and num > 0.0):
         return math.nan
@@ -719,7 +719,7 @@ def _stiffened_gas_density(p, e, params):
 @numba.njit
 def _jwl_p(rho, e, params):
     """JWL pressure for rho > 0 (no guard)."""
-    rho0, A, B, R1, R2, omega, e0 = params
+    rho0, A, B, R1, R2, omega, e0 = params[0], params[1], params[2], params[3], params[4], params[5], params[6]
     v = rho0 / rho
     return (A * (1.0 - omega / (R1 * v)) * math.exp(-R1 * v)
             + B * (1.0 - omega / (R2 * v)) * math.exp(-R2 * v)
@@ -729,7 +729,7 @@ def _jwl_p(rho, e, params):
 @numba.njit
 def _jwl_dpdrho(rho, e, params):
     """JWL (dp/drho)_e for rho > 0 (no guard)."""
-    rho0, A, B, R1, R2, omega, e0 = params
+    rho0, A, B, R1, R2, omega, e0 = params[0], params[1], params[2], params[3], params[4], params[5], params[6]
     v = rho0 / rho
     return (A / rho0 * math.exp(-R1 * v) * (R1 * v * v - omega * v - omega / R1)
             + B / rho0 * math.exp(-R2 * v) * (R2 * v * v - omega * v - omega / R2)
@@ -809,6 +809,29 @@ def _jwl_density(p, e, params):
 
 
 # bind the bodies (staticmethod: a numba dispatcher would otherwise bind like a method)
+# Fused state bodies: (p, c) from rho and (rho, c) from p in one call, sharing the
+# transcendental functions (used by the generated equation-of-state stages; the separate
+# bodies above are their reference, and tests/test_eos.py compares the two).
+@numba.njit(inline="always")
+def _tait_state(rho, e, params):
+    rho0, c0, gamma, p0, B = params[0], params[1], params[2], params[3], params[4]
+    if not rho > 0.0:
+        return math.nan, math.nan
+    x = (rho - rho0) / rho0
+    t = math.expm1(gamma * math.log1p(x))          # (rho/rho0)^gamma - 1
+    return B * t + p0, c0 * math.sqrt((1.0 + t) / (1.0 + x))
+
+
+@numba.njit(inline="always")
+def _tait_density_state(p, e, params):
+    rho0, c0, gamma, p0, B = params[0], params[1], params[2], params[3], params[4]
+    y = (p - p0) / B
+    if not y > -1.0:
+        return math.nan, math.nan
+    r = math.exp(math.log1p(y) / gamma)            # rho/rho0
+    return rho0 * r, c0 * math.sqrt((1.0 + y) / r)
+
+
 LinearWeaklyCompressible.pressure_body = staticmethod(_linear_pressure)
 LinearWeaklyCompressible.sound_speed_body = staticmethod(_linear_sound_speed)
 LinearWeaklyCompressible.density_body = staticmethod(_linear_density)
@@ -824,3 +847,6 @@ StiffenedGas.density_body = staticmethod(_stiffened_gas_density)
 JWL.pressure_body = staticmethod(_jwl_pressure)
 JWL.sound_speed_body = staticmethod(_jwl_sound_speed)
 JWL.density_body = staticmethod(_jwl_density)
+
+Tait.state_body = staticmethod(_tait_state)
+Tait.density_state_body = staticmethod(_tait_density_state)

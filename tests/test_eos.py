@@ -428,3 +428,17 @@ def test_eos_from_dict_errors(d, words):
     assert msg.startswith(WHERE)
     for w in words:
         assert w in msg
+
+
+@settings(deadline=None, max_examples=50)
+@given(rho_ratio=st.floats(0.5, 2.0), c0=st.floats(1.0, 1e4), gamma=st.floats(1.0, 8.0))
+def test_tait_fused_state_bodies_equal_separate_bodies(rho_ratio, c0, gamma):
+    eos = Tait(rho0=1000.0, c0=c0, gamma=gamma)
+    P = np.asarray(eos.params())
+    rho = 1000.0 * rho_ratio
+    p, c = Tait.state_body(rho, 0.0, P)
+    assert p == pytest.approx(Tait.pressure_body(rho, 0.0, P), rel=1e-12, abs=1e-9)
+    assert c == pytest.approx(Tait.sound_speed_body(rho, 0.0, P), rel=1e-12)
+    r2, c2 = Tait.density_state_body(p, 0.0, P)
+    assert r2 == pytest.approx(Tait.density_body(p, 0.0, P), rel=1e-12)
+    assert c2 == pytest.approx(Tait.sound_speed_body(r2, 0.0, P), rel=1e-12)

@@ -154,11 +154,18 @@ def _map_source(k, stage: MapStage, imp, param_index, dim):
         rows += [f"@njit(cache=True)", f"def item_{k}_{n}(i, F, R, PP):"]
         if isinstance(op, EosOp):
             e = "F.e[i]" if op.eos.needs_energy else "0.0"
-            if op.direction == "pressure":
-                rows.append(f"    F.p[i] = {imp(op.eos.pressure_body)}(F.rho[i], {e}, PP[{pidx}])")
+            eos, P = op.eos, f"PP[{pidx}]"
+            fused = getattr(eos, "state_body" if op.direction == "pressure" else "density_state_body", None)
+            if op.direction == "pressure" and fused is not None:
+                rows.append(f"    F.p[i], F.c[i] = {imp(fused)}(F.rho[i], {e}, {P})")
+            elif fused is not None:
+                rows.append(f"    F.rho[i], F.c[i] = {imp(fused)}(F.p[i], {e}, {P})")
             else:
-                rows.append(f"    F.rho[i] = {imp(op.eos.density_body)}(F.p[i], {e}, PP[{pidx}])")
-            rows.append(f"    F.c[i] = {imp(op.eos.sound_speed_body)}(F.rho[i], {e}, PP[{pidx}])")
+                if op.direction == "pressure":
+                    rows.append(f"    F.p[i] = {imp(eos.pressure_body)}(F.rho[i], {e}, {P})")
+                else:
+                    rows.append(f"    F.rho[i] = {imp(eos.density_body)}(F.p[i], {e}, {P})")
+                rows.append(f"    F.c[i] = {imp(eos.sound_speed_body)}(F.rho[i], {e}, {P})")
         else:
             argv = ", ".join(_value(f, "i", dim) for f in op.reads)
             call = f"{imp(op.body)}(PP[{pidx}]{', ' if argv else ''}{argv})"
