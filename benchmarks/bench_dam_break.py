@@ -182,9 +182,16 @@ def sphkit_worker(a) -> None:
     t_setup = time.time()
     first: dict = {}
 
+    class OutOfTime(Exception):
+        pass
+
     def progress(t, t_end, steps, dt, limit):
         if not first:
             first["t"] = time.time()
+            first["cpu"] = time.process_time()
+        elif a.time_budget and (time.perf_counter() - runner._t0 - runner.compile_seconds
+                                > a.time_budget):
+            raise OutOfTime
 
     runner.progress = progress
     prof = None
@@ -197,14 +204,16 @@ def sphkit_worker(a) -> None:
     status = "completed"
     try:
         summary = runner.run()
-    except SimulationError as exc:     # keep the timing of the steps done until then
+    except (SimulationError, OutOfTime) as exc:     # keep the timing of the steps done
         sim = runner.sim
-        status = "unstable: " + str(exc).splitlines()[0]
+        status = (f"stopped by --time-budget {a.time_budget:g} s" if isinstance(exc, OutOfTime)
+                  else "unstable: " + str(exc).splitlines()[0])
         summary = RunSummary(path=runner.run_path, steps=sim.step_count, frames=runner.frames,
                              particles=sim.n, fluid_particles=sim.n_fluid,
                              wall_seconds=time.perf_counter() - runner._t0,
                              compile_seconds=runner.compile_seconds, t=sim.t,
                              dt_limit=sim.diag.dt_limit)
+    cpu_end = time.process_time()
     if prof is not None:
         prof.disable()
         prof.dump_stats(a.profile)
@@ -215,6 +224,8 @@ def sphkit_worker(a) -> None:
         "t_reached": summary.t, "wall_s": summary.wall_seconds,
         "first_step_s": summary.compile_seconds,
         "particle_steps_per_s": summary.particle_steps_per_second,
+        "particle_steps_per_cpu_s": summary.fluid_particles * max(summary.steps - 1, 0)
+        / max(cpu_end - first["cpu"], 1e-12),
         "evaluations": sim.diag.evaluations, "neighbour_builds": sim.diag.builds,
         "dt_limit": summary.dt_limit, "frames": summary.frames,
         "interpreter_start_s": t_start - a.launch_time, "import_s": t_import - t_start,
@@ -234,6 +245,8 @@ def pysph_worker(a) -> None:
     from pysph.examples import dam_break_2d as example
     t_import = time.time()
     stamps: list[float] = []
+    cpu: list[float] = []
+    t_solve = [0.0]
     fix = a.pysph_variant == "fixed"
 
     class Bench(example.DamBreak2D):
@@ -246,7 +259,12 @@ def pysph_worker(a) -> None:
             return arrays
 
         def post_step(self, solver):
-            stamps.append(time.perf_counter())
+            now = time.perf_counter()
+            if not stamps:
+                cpu.append(time.process_time())
+            stamps.append(now)
+            if a.time_budget and now - t_solve[0] > a.time_budget:
+                solver.max_steps = solver.count       # ends the solver's loop
 
     app = Bench(fname="dam_break_2d")
     argv = ["--dx", repr(a.dx), "--tf", repr(a.t_end), "--pfreq", "1000000",
@@ -254,9 +272,10 @@ def pysph_worker(a) -> None:
     argv += ["--max-steps", str(a.max_steps)] if a.max_steps else []
     app.setup(argv)
     t_setup = time.time()
-    t0 = time.perf_counter()
+    t0 = t_solve[0] = time.perf_counter()
     app.solve()
     t1 = time.perf_counter()
+    cpu_end = time.process_time()
     first_wall = time.time() - (time.perf_counter() - stamps[0])
     counts = {pa.name: pa.get_number_of_particles() for pa in app.particles}
     fl = counts.get("fluid", 0)
@@ -268,6 +287,10 @@ def pysph_worker(a) -> None:
         "fluid": fl, "total": sum(counts.values()), "steps": steps, "t_reached": app.solver.t,
         "wall_s": run_s, "first_step_s": first_step_s,
         "particle_steps_per_s": fl * max(steps - 1, 0) / max(run_s - first_step_s, 1e-12),
+        "particle_steps_per_cpu_s": fl * max(steps - 1, 0) / max(cpu_end - cpu[0], 1e-12),
+        "status": "completed" if app.solver.t >= a.t_end - 1e-9 else
+        ("stopped by --max-steps" if a.max_steps and steps >= a.max_steps
+         else f"stopped by --time-budget {a.time_budget:g} s"),
         "interpreter_start_s": t_start - a.launch_time, "import_s": t_import - t_start,
         "setup_s": t_setup - t_import, "time_to_first_step_s": first_wall - a.launch_time,
         "pysph_version": pysph.__version__, "argv": argv, "variant": a.pysph_variant,
@@ -285,8 +308,8 @@ def fmt(v, spec):
     return "-" if v is None else format(v, spec)
 
 
-def sphkit_runs(args, work: Path, records: list) -> None:
-    for dx in args.dx:
+def sphkit_runs(args, work: Path, records: list, dx: float) -> None:
+    if True:
         for integ in args.integrators:
             for nt in args.threads:
                 tag = f"sphkit-dx{dx}-{integ}-{nt}t"
@@ -298,6 +321,7 @@ def sphkit_runs(args, work: Path, records: list) -> None:
                 for phase, t_end in (("cold", args.cold_t_end), ("warm", args.t_end)):
                     cmd = [sys.executable, __file__, "--worker", "sphkit", "--dx", str(dx),
                            "--integrator", integ, "--t-end", repr(t_end),
+                           "--time-budget", repr(args.time_budget),
                            "--out", str(work / "runs" / f"{tag}-{phase}")]
                     rec = run_child(cmd, env, work / "logs" / f"{tag}-{phase}.log", args.timeout)
                     rec.update(code="sphkit", dx=dx, integrator=integ, threads=nt, phase=phase,
@@ -315,7 +339,7 @@ def sphkit_runs(args, work: Path, records: list) -> None:
                           flush=True)
 
 
-def pysph_runs(args, work: Path, records: list) -> None:
+def pysph_runs(args, work: Path, records: list, dx: float) -> None:
     # (mode, --openmp, OMP_NUM_THREADS, extra environment); "openmp-passive" uses the
     # OpenMP wait policy that sphkit sets for itself (sphkit/__init__.py).
     fixed = ["fixed"] if args.pysph_fixed else []
@@ -330,13 +354,14 @@ def pysph_runs(args, work: Path, records: list) -> None:
         plan = []
         if not home.exists():            # the first run of a compiled module: cold
             home.mkdir(parents=True)
-            plan = [("cold", "stock", args.dx[len(args.dx) // 2], args.cold_t_end)]
-        plan += [("warm", v, dx, args.t_end) for dx in args.dx for v in variants]
+            plan = [("cold", "stock", dx, args.cold_t_end)]
+        plan += [("warm", v, dx, args.t_end) for v in variants]
         for phase, variant, dx, t_end in plan:
             tag = f"pysph-dx{dx}-{variant}-{mode}"
             out = work / "runs" / f"{tag}-{phase}"
             cmd = [args.pysph_python, __file__, "--worker", "pysph", "--dx", str(dx),
-                   "--t-end", repr(t_end), "--out", str(out), "--pysph-variant", variant]
+                   "--t-end", repr(t_end), "--time-budget", repr(args.time_budget),
+                   "--out", str(out), "--pysph-variant", variant]
             cmd += ["--openmp"] if openmp else []
             cmd += ["--max-steps", str(max_steps)] if max_steps and phase == "warm" else []
             rec = run_child(cmd, env, work / "logs" / f"{tag}-{phase}.log", args.timeout)
@@ -346,7 +371,7 @@ def pysph_runs(args, work: Path, records: list) -> None:
             records.append(rec)
             shutil.rmtree(out, ignore_errors=True)
             print(f"{tag:32s} {phase}: " + (rec.get("error", "").splitlines()[-1:] or [
-                f"steps {rec['steps']}, wall {rec['wall_s']:.1f} s, "
+                f"{rec['status']}, steps {rec['steps']}, wall {rec['wall_s']:.1f} s, "
                 f"{rec['particle_steps_per_s']:.3g} p-steps/s, first step after "
                 f"{rec['time_to_first_step_s']:.1f} s, {rec['max_rss_mib']:.0f} MiB, "
                 f"load {rec['load_before'][0]:.2f}->{rec['load_after'][0]:.2f}"])[0], flush=True)
@@ -446,6 +471,7 @@ def write_outputs(args, meta: dict, records: list, profs: list, results: Path) -
     (results / "dam_break_2d.json").write_text(json.dumps(doc, indent=1, default=str))
     cols = ["code", "status", "variant", "mode", "dx", "integrator", "threads", "phase", "t_end", "fluid",
             "total", "steps", "t_reached", "wall_s", "first_step_s", "particle_steps_per_s",
+            "particle_steps_per_cpu_s",
             "time_to_first_step_s", "setup_s", "cpu_s", "max_rss_mib", "process_wall_s",
             "load_before", "load_after", "evaluations", "neighbour_builds", "returncode",
             "error", "command"]
@@ -480,23 +506,26 @@ def markdown(meta: dict, records: list, profs: list) -> str:
     warm = [r for r in sk if r["phase"] == "warm"]
     L += ["### sphkit", "",
           "| dx [m] | integrator | threads | fluid | total | steps | wall [s] | particle-steps/s "
-          "| particle-evaluations/s | CPU [s] | first step cold [s] | first step warm [s] "
+          "| particle-evaluations/s | particle-steps per CPU-s | CPU [s] | first step cold [s] | first step warm [s] "
           "| peak RSS cold / warm [MiB] | load 1-min before -> after (warm run) |",
-          "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+          "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in warm:
         c = cold.get(key(r), {})
         if "error" in r:
             L.append(f"| {r['dx']} | {r['integrator']} | {r['threads']} | failed: "
-                     f"{r['error'].splitlines()[-1]} |||||||||")
+                     f"{r['error'].splitlines()[-1]} |||||||||||")
             continue
         steps = str(r["steps"])
         if c and c.get("generated_module") != r.get("generated_module"):
             steps += " (sources changed after the cold run: recompiled)"
-        if r.get("status", "completed") != "completed":
+        if r.get("status", "completed").startswith("unstable"):
             steps += f" (**unstable at t = {r['t_reached']:.4g} s**)"
+        elif r.get("status", "completed") != "completed":
+            steps += f" (stopped at t = {r['t_reached']:.4g} s by the time budget)"
         L.append(f"| {r['dx']} | {r['integrator']} | {r['threads']} | {r['fluid']} | {r['total']} "
                  f"| {steps} | {r['wall_s']:.1f} | {r['particle_steps_per_s']:.3g} "
                  f"| {r['particle_steps_per_s'] * r['evaluations'] / r['steps']:.3g} "
+                 f"| {r['particle_steps_per_cpu_s']:.3g} "
                  f"| {r['cpu_s']:.1f} | {fmt(c.get('time_to_first_step_s'), '.1f')} "
                  f"({fmt(c.get('first_step_s'), '.1f')}) | {r['time_to_first_step_s']:.2f} "
                  f"({r['first_step_s']:.2f}) | {fmt(c.get('max_rss_mib'), '.0f')} / "
@@ -508,12 +537,13 @@ def markdown(meta: dict, records: list, profs: list) -> str:
     if py:
         L += ["### PySPH", "",
               "| dx [m] | variant | mode | fluid | total | h [m] | steps | wall (solve) [s] "
-              "| particle-steps/s | CPU [s] | first step from launch [s] | peak RSS [MiB] "
-              "| load before -> after |", "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+              "| particle-steps/s | particle-steps per CPU-s | CPU [s] | first step from launch [s] "
+              "| peak RSS [MiB] | load before -> after |",
+              "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
         for r in py:
             if "error" in r:
                 L.append(f"| {r['dx']} | {r['variant']} | {r['mode']} {r['phase']} | failed: "
-                         f"{r['error'].splitlines()[-1]} ||||||||||")
+                         f"{r['error'].splitlines()[-1]} |||||||||||")
                 continue
             note = f" (cold, t_end {r['t_end']})" if r["phase"] == "cold" else ""
             if r["phase"] == "warm" and r["t_reached"] < r["t_end"] - 1e-9:
@@ -521,6 +551,7 @@ def markdown(meta: dict, records: list, profs: list) -> str:
             L.append(f"| {r['dx']} | {r['variant']}{note} "
                      f"| {r['mode']} | {r['fluid']} | {r['total']} | {r['h_fluid_max']:.4g} "
                      f"| {r['steps']} | {r['wall_s']:.1f} | {r['particle_steps_per_s']:.3g} "
+                     f"| {r['particle_steps_per_cpu_s']:.3g} "
                      f"| {r['cpu_s']:.1f} | {r['time_to_first_step_s']:.1f} "
                      f"(setup {r['setup_s']:.1f}) | {r['max_rss_mib']:.0f} | {_load(r)} |")
         L += ["", "### sphkit / PySPH particle-steps/s", "",
@@ -572,7 +603,10 @@ def main() -> None:
     p.add_argument("--results", type=Path, default=HERE / "results")
     p.add_argument("--work", type=Path, default=None, help="scratch folder (default: a temp dir)")
     p.add_argument("--keep", action="store_true", help="keep the scratch folder")
-    p.add_argument("--timeout", type=float, default=900.0, help="per run [s]")
+    p.add_argument("--timeout", type=float, default=900.0, help="per run, then killed [s]")
+    p.add_argument("--time-budget", type=float, default=100.0,
+                   help="a run stops after this many seconds of time stepping (0: none); "
+                        "particle-steps/s is then over the steps done")
     # worker mode
     p.add_argument("--worker", choices=["sphkit", "pysph"], help=argparse.SUPPRESS)
     p.add_argument("--integrator", default="symplectic", help=argparse.SUPPRESS)
@@ -602,9 +636,10 @@ def main() -> None:
             "scene": SCENE, "work": str(work), "sphkit_source_start": source_fingerprint()}
     print(f"scratch: {work}; load {meta['load_start']}", flush=True)
     records: list = []
-    sphkit_runs(a, work, records)
-    if a.pysph_python:
-        pysph_runs(a, work, records)
+    for dx in a.dx:         # sphkit and PySPH at one dx close in time (the load drifts)
+        sphkit_runs(a, work, records, dx)
+        if a.pysph_python:
+            pysph_runs(a, work, records, dx)
     profs = [profile_run(a, work, a.results, nt) for nt in a.profile_threads] if a.profile else []
     meta["load_end"] = loadavg()
     meta["sphkit_source_end"] = source_fingerprint()

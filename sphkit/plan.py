@@ -168,9 +168,9 @@ def assemble(scene: Scene) -> Plan:
         MapItem((k,), EosOp(p.eos, "pressure")) for k, p in enumerate(phases))))
     if boundary is not None:
         ref = names.index(scene.walls.fluid)
-        plan.stages += boundary.stages(wall_phase=nfp, fluid_phases=fluid,
-                                       eos=phases[ref].eos, gravity=scene.gravity)
-        plan.fields |= boundary.fields()
+        plan.stages += boundary.stages(wall_phase=nfp, fluid_phases=fluid, eos=phases[ref].eos,
+                                       gravity=scene.gravity,
+                                       no_slip=any(p.viscosity > 0 for p in phases))
 
     smoothed = [k for k, p in enumerate(phases) if p.pressure_smoothing > 0]
     if smoothed:

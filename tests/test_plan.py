@@ -70,7 +70,10 @@ def test_dam_break_terms(dam_break):
     for cls in ABSENT_IN_DAM_BREAK:
         assert cls not in types, cls
     assert {"continuity", "pressure gradient", "Monaghan artificial viscosity", "gravity",
-            "wall sums", "wall pressure and no-slip velocity"} <= dam_break.term_names()
+            "wall kernel and pressure sums", "wall hydrostatic sum",
+            "wall pressure (hydrostatic)"} <= dam_break.term_names()
+    # inviscid: no no-slip machinery for the walls
+    assert not {"wall velocity sum", "wall no-slip velocity"} & dam_break.term_names()
     # one balance rule: water <- water and walls, with exactly these terms
     assert _rules(dam_break) == [(("water",), ("water", "walls"),
                                   (Continuity, PressureGradient, ArtificialViscosity))]
@@ -85,8 +88,8 @@ def test_dam_break_terms(dam_break):
 def test_dam_break_fields(dam_break):
     f = dam_break.fields
     assert {"x", "v", "m", "rho", "p", "c", "phase", "drho", "dv"} <= f
-    assert {"sw", "swp", "swr", "swv"} <= f          # dummy-wall sums
-    for absent in ("mu", "e", "de", "xsph", "sp"):
+    assert {"sw", "swp", "swr"} <= f                 # dummy-wall sums (with gravity)
+    for absent in ("mu", "e", "de", "xsph", "sp", "swv", "vw"):
         assert absent not in f, absent
 
 

@@ -23,7 +23,7 @@ class BoundaryModel:
     def particles(self, dx: float, dim: int) -> tuple[np.ndarray, np.ndarray]:
         raise NotImplementedError
 
-    def stages(self, *, wall_phase: int, fluid_phases, eos, gravity):
+    def stages(self, *, wall_phase: int, fluid_phases, eos, gravity, no_slip: bool):
         raise NotImplementedError
 
     def fluid_terms(self, fluid_terms: list) -> list:

@@ -27,43 +27,109 @@ from .base import BoundaryModel
 
 
 @njit(inline="always")
-def _adami_pair(dx, r, w, dw, P, p_i, p_j, rho_i, rho_j, v_i, v_j):
-    return w, w * p_j, scale(w * rho_j, dx), scale(w, v_j)
+def _adami_pressure_pair(dx, r, w, dw, P, p_i, p_j):
+    return w, w * p_j
 
 
 @njit(inline="always")
-def _adami_particle(P, sw_i, swp_i, swr_i, swv_i, v_i):
-    """P = g (D components); fixed walls, so a_w = 0. Returns (p_w, vw_w)."""
+def _adami_hydrostatic_pair(dx, r, w, dw, P, rho_i, rho_j):
+    return scale(w * rho_j, dx)
+
+
+@njit(inline="always")
+def _adami_velocity_pair(dx, r, w, dw, P, v_i, v_j):
+    return scale(w, v_j)
+
+
+@njit(inline="always")
+def _adami_pressure(P, sw_i, swp_i):
+    return swp_i / sw_i if sw_i > 0.0 else 0.0
+
+
+@njit(inline="always")
+def _adami_pressure_hydrostatic(P, sw_i, swp_i, swr_i):
+    """P = g (D components); fixed walls, so a_w = 0."""
+    return (swp_i + dot(like(P, swr_i), swr_i)) / sw_i if sw_i > 0.0 else 0.0
+
+
+@njit(inline="always")
+def _adami_no_slip(P, sw_i, swv_i, v_i):
     if sw_i > 0.0:
-        p = (swp_i + dot(like(P, v_i), swr_i)) / sw_i
-        return p, sub(scale(2.0, v_i), scale(1.0 / sw_i, swv_i))
-    return 0.0, v_i
+        return sub(scale(2.0, v_i), scale(1.0 / sw_i, swv_i))
+    return v_i
+
+
+_REF = "Adami et al. 2012 eqs. 22, 27"
 
 
 @dataclass(frozen=True, kw_only=True)
-class AdamiSums(Term):
-    name = "wall sums"
-    reads = ("p", "rho", "v")
-    writes = ("sw", "swp", "swr", "swv")
-    body = _adami_pair
-    equation = "sum_f W_wf, sum_f p_f W_wf, sum_f rho_f x_wf W_wf, sum_f v_f W_wf"
-    reference = "Adami et al. 2012 eqs. 22, 27"
+class AdamiPressureSums(Term):
+    name = "wall kernel and pressure sums"
+    reads = ("p",)
+    writes = ("sw", "swp")
+    body = _adami_pressure_pair
+    equation = "sum_f W_wf, sum_f p_f W_wf"
+    reference = _REF
 
 
 @dataclass(frozen=True, kw_only=True)
-class AdamiWallState(Term):
-    g: tuple[float, ...]
-    name = "wall pressure and no-slip velocity"
+class AdamiHydrostaticSum(Term):
+    name = "wall hydrostatic sum"
+    reads = ("rho",)
+    writes = ("swr",)
+    body = _adami_hydrostatic_pair
+    equation = "sum_f rho_f (x_w - x_f) W_wf"
+    reference = _REF
+
+
+@dataclass(frozen=True, kw_only=True)
+class AdamiVelocitySum(Term):
+    name = "wall velocity sum"
+    reads = ("v",)
+    writes = ("swv",)
+    body = _adami_velocity_pair
+    equation = "sum_f v_f W_wf"
+    reference = _REF
+
+
+@dataclass(frozen=True, kw_only=True)
+class AdamiWallPressure(Term):
+    name = "wall pressure"
     kind = "particle"
     mode = "set"
-    reads = ("sw", "swp", "swr", "swv", "v")
-    writes = ("p", "vw")
-    body = _adami_particle
-    equation = "p_w = [sum p_f W + g . sum rho_f x_wf W]/sum W,  vw_w = 2 v_w - sum v_f W/sum W"
-    reference = "Adami et al. 2012 eqs. 22, 27"
+    reads = ("sw", "swp")
+    writes = ("p",)
+    body = _adami_pressure
+    equation = "p_w = sum_f p_f W_wf / sum_f W_wf"
+    reference = _REF
+
+
+@dataclass(frozen=True, kw_only=True)
+class AdamiWallPressureHydrostatic(Term):
+    g: tuple[float, ...]
+    name = "wall pressure (hydrostatic)"
+    kind = "particle"
+    mode = "set"
+    reads = ("sw", "swp", "swr")
+    writes = ("p",)
+    body = _adami_pressure_hydrostatic
+    equation = "p_w = [sum_f p_f W_wf + g . sum_f rho_f (x_w - x_f) W_wf] / sum_f W_wf"
+    reference = _REF
 
     def params(self):
         return tuple(float(a) for a in self.g)
+
+
+@dataclass(frozen=True, kw_only=True)
+class AdamiNoSlipVelocity(Term):
+    name = "wall no-slip velocity"
+    kind = "particle"
+    mode = "set"
+    reads = ("sw", "swv", "v")
+    writes = ("vw",)
+    body = _adami_no_slip
+    equation = "vw_w = 2 v_w - sum_f v_f W_wf / sum_f W_wf"
+    reference = _REF
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -93,17 +159,25 @@ class DummyParticles(BoundaryModel):
             x = x[x[:, -1] < up[-1]]
         return x, np.full(len(x), dx**dim)
 
-    def stages(self, *, wall_phase, fluid_phases, eos, gravity):
-        sums = GatherStage("dummy wall extrapolation", "walls",
-                           (PairRule((wall_phase,), tuple(fluid_phases), (AdamiSums(),)),),
-                           zero=("sw", "swp", "swr", "swv"))
-        state = MapStage("dummy wall state", (
-            MapItem((wall_phase,), AdamiWallState(g=tuple(gravity))),
-            MapItem((wall_phase,), EosOp(eos, "density"))))
-        return [sums, state]
-
-    def fields(self):
-        return {"sw", "swp", "swr", "swv", "vw"}
+    def stages(self, *, wall_phase, fluid_phases, eos, gravity, no_slip):
+        """Only the sums a scene needs: the hydrostatic one if g != 0, the velocity one if
+        a fluid is viscous (no-slip through the mirrored velocity)."""
+        hydrostatic = any(a != 0.0 for a in gravity)
+        sums = [AdamiPressureSums()]
+        state = []
+        if hydrostatic:
+            sums.append(AdamiHydrostaticSum())
+            state.append(AdamiWallPressureHydrostatic(g=tuple(gravity)))
+        else:
+            state.append(AdamiWallPressure())
+        if no_slip:
+            sums.append(AdamiVelocitySum())
+            state.append(AdamiNoSlipVelocity())
+        zero = tuple(f for t in sums for f in t.writes)
+        gather = GatherStage("dummy wall extrapolation", "walls",
+                             (PairRule((wall_phase,), tuple(fluid_phases), tuple(sums)),), zero=zero)
+        items = tuple(MapItem((wall_phase,), t) for t in state) + (MapItem((wall_phase,), EosOp(eos, "density")),)
+        return [gather, MapStage("dummy wall state", items)]
 
     def penetrations(self, x, dx):
         """Fluid particles past the first row of wall particles (dx/2 outside the tank

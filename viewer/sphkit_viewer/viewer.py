@@ -1,0 +1,282 @@
+"""The replay viewer: state, GUI behaviour and the render loop.
+
+One background thread (``_loop``) owns the run: it advances playback, polls a live run
+(``refresh()`` every ``LIVE_POLL`` s while it is written, ``IDLE_POLL`` s otherwise) and
+renders. GUI callbacks only change state and wake it, so a dragged slider or a fast
+playback never queues up reads: the loop renders the newest requested frame. Rendering reads
+one frame, colours it and updates one point cloud (the fluid; the wall cloud is re-sent only
+if the walls move).
+"""
+from __future__ import annotations
+
+import logging
+import threading
+import time
+
+import numpy as np
+import viser
+
+from . import colors, fields
+from .camera import setup_camera
+from .gauges import GaugePlot
+from .gui import build_controls, time_slider_range
+from .memory import format_memory
+from .source import WALL_PHASE, FrameSource
+from .walls import Walls
+
+log = logging.getLogger("sphkit_viewer")
+LIVE_POLL = 0.5    # s between refresh() calls while the run is being written
+IDLE_POLL = 5.0    # s between refresh() calls of a finished run (catches a resumed run)
+INFO_EVERY = 1.0   # s between updates of the info panel (memory, status)
+
+
+class Viewer:
+    def __init__(self, server: viser.ViserServer, source: FrameSource):
+        self.server, self.source = server, source
+        self.k = 0                      # frame requested
+        self.shown = -1                 # frame last rendered
+        self.n_shown = 0                # particles drawn in it (fluid + walls)
+        self.renders = 0
+        self.timings = {"read": 0.0, "colour": 0.0, "push": 0.0}
+        self.playing = False
+        self.error = ""
+        self._dirty = True
+        self._lock = threading.RLock()   # render vs. state changes from callbacks
+        self._wake = threading.Event()
+        self._stop = threading.Event()
+        self._thread: threading.Thread | None = None
+        first = source.frame(0) if source.n_frames else None
+        self.options = fields.color_options(first, source.dim) if first else ["pressure"]
+        setup_camera(server, source, first["points"] if first else None)
+        self.gui = build_controls(server.gui, times=source.times, color_options=self.options,
+                                  phases=source.phases, live=source.live,
+                                  point_size=4.0 if source.dim == 1 else 1.0,
+                                  wall_phase=WALL_PHASE if source.wall_code is not None else None)
+        with self.gui.gauge_folder:
+            self.gauges = GaugePlot(server.gui, source.gauges())
+        self.cloud = server.scene.add_point_cloud(
+            "/particles", np.zeros((1, 3), np.float32), colors=(0, 0, 0), point_size=self._size(),
+            point_shape="circle", precision="float32", point_shading="flat", visible=False)
+        self.walls = Walls(server.scene, source.scene)
+        self._wire()
+
+    # -- state changes (any thread) -------------------------------------------------------
+    def goto(self, k: int) -> None:
+        """Request frame ``k`` (clamped to the run); the loop renders it."""
+        with self._lock:
+            k = int(np.clip(k, 0, max(self.source.n_frames - 1, 0)))
+            if k != self.k:
+                self.k = k
+            self._invalidate()
+
+    def _invalidate(self) -> None:
+        self._dirty = True
+        self._wake.set()
+
+    def _set_playing(self, playing: bool) -> None:
+        self.playing = playing
+        self.gui.play.label = "Pause" if playing else "Play"
+        self.gui.play.icon = viser.Icon.PLAYER_PAUSE if playing else viser.Icon.PLAYER_PLAY
+        self._next_play = time.monotonic()
+        self._wake.set()
+
+    def _sync_slider(self) -> None:
+        """Show the requested frame's time on the slider (its callback is a no-op then)."""
+        if self.source.n_frames:
+            self.gui.time.value = float(self.source.times[self.k])
+
+    def _wire(self) -> None:
+        g = self.gui
+        g.play.on_click(lambda _: self._set_playing(not self.playing))
+        g.time.on_update(lambda _: self.goto(self.source.nearest_frame(g.time.value)))
+
+        @g.step.on_click
+        def _(event) -> None:
+            last = self.source.n_frames - 1
+            target = {"|<": 0, "<": self.k - 1, ">": self.k + 1, ">|": last}[event.target.value]
+            self.goto(target)
+            self._sync_slider()
+
+        @g.range_mode.on_update
+        def _(_) -> None:
+            fixed = g.range_mode.value == "fixed"
+            g.vmin.visible = g.vmax.visible = g.fit.visible = fixed
+            if fixed:
+                self.fit_range()
+            self._invalidate()
+
+        @g.color_by.on_update
+        def _(_) -> None:
+            if g.range_mode.value == "fixed":
+                self.fit_range()
+            self._invalidate()
+
+        g.fit.on_click(lambda _: self.fit_range())
+        for h in (g.cmap, g.vmin, g.vmax, g.point_size, g.walls, *g.phases.values()):
+            h.on_update(lambda _: self._invalidate())
+
+    def fit_range(self) -> None:
+        """Set the fixed colour range to the range of the frame shown."""
+        with self._lock:
+            if not self.source.n_frames:
+                return
+            frame = self.source.frame(self.k)
+            lo, hi = colors.finite_range(fields.values(frame, self.gui.color_by.value)[self._fluid_mask(frame)])
+            step = 10.0 ** np.floor(np.log10(max(hi - lo, 1e-30) / 1000))
+            for h, v in ((self.gui.vmin, lo), (self.gui.vmax, hi)):
+                h.step = float(step)
+                h.precision = int(np.clip(-np.log10(step), 0, 12))
+                h.value = v
+            self._invalidate()
+
+    # -- rendering (loop thread) ----------------------------------------------------------
+    def _size(self) -> float:
+        dx = self.source.dx or 0.01
+        value = getattr(getattr(self, "gui", None), "point_size", None)
+        return dx * (value.value if value is not None else 1.0)
+
+    def _fluid_mask(self, frame) -> np.ndarray:
+        """Points shown in the fluid cloud: not walls, and of a phase that is switched on."""
+        n = len(frame["points"])
+        phase = frame.get("phase")
+        if phase is None:
+            return np.ones(n, bool)
+        on = np.ones(max(len(self.source.phases), int(phase.max(initial=0)) + 1), bool)
+        for code, name in enumerate(self.source.phases):
+            box = self.gui.phases.get(name)
+            on[code] = box.value if box is not None else False   # walls: no box
+        return on[np.clip(phase, 0, len(on) - 1)]
+
+    def _colour(self, frame, mask) -> tuple[np.ndarray, str]:
+        g = self.gui
+        option = g.color_by.value
+        vals = fields.values(frame, option)[mask]
+        if fields.is_integer(frame, option):
+            codes = np.unique(vals)
+            if len(codes) <= fields.MAX_CATEGORIES:
+                name = (self.source.phase_name if option == "phase" else str)
+                entries = [(name(int(c)), colors.category_color(c)) for c in codes]
+                return colors.map_categorical(vals), colors.legend_categorical(option, entries)
+        if g.range_mode.value == "fixed":
+            lo, hi = float(g.vmin.value), float(g.vmax.value)
+        else:
+            lo, hi = colors.finite_range(vals)
+        unit = self.source.run.units.get(option.strip("|").split(" ")[0], "")
+        label = f"{option} [{unit}]" if unit and unit != "-" else option
+        return colors.map_continuous(vals, lo, hi, g.cmap.value), colors.legend_continuous(label, lo, hi, g.cmap.value)
+
+    def render(self) -> dict[str, float]:
+        """Show the requested frame now; returns the time spent (s) reading, colouring and
+        pushing it to the viser server."""
+        with self._lock:
+            self._dirty = False
+            if not self.source.n_frames:
+                self.gui.now.content = "Waiting for the first frame..."
+                return self.timings
+            k = self.k
+            t0 = time.perf_counter()
+            frame = self.source.frame(k)
+            t1 = time.perf_counter()
+            mask = self._fluid_mask(frame)
+            rgb, legend = self._colour(frame, mask)
+            pts = frame["points"]
+            walls = pts[frame["phase"] == self.source.wall_code] if (
+                self.source.wall_code is not None and "phase" in frame) else pts[:0]
+            fluid = pts[mask]
+            t2 = time.perf_counter()
+            size = self._size()
+            with self.server.atomic():
+                if len(fluid):
+                    self.cloud.points = fluid
+                    self.cloud.colors = rgb
+                self.cloud.point_size = size
+                self.cloud.visible = bool(len(fluid))
+                self.walls.update(walls, point_size=size, visible=self.gui.walls.value)
+                self.gui.legend.content = legend
+            self.gauges.set_time(float(self.source.times[k]))
+            t3 = time.perf_counter()
+            self.timings = {"read": t1 - t0, "colour": t2 - t1, "push": t3 - t2}
+            self.shown = k
+            self.n_shown = len(fluid) + len(walls)
+            self.renders += 1
+            self._update_info()
+            return self.timings
+
+    def _update_info(self) -> None:
+        s, k = self.source, self.shown
+        now = f"**t = {s.times[k]:.6g} s**, frame {k + 1} of {s.n_frames}" if k >= 0 else "no frame yet"
+        if self.gui.now.content != now:
+            self.gui.now.content = now
+        ms = sum(self.timings.values()) * 1e3
+        status = "live (being written)" if s.live else s.status
+        lines = [f"run: {status}", f"particles shown: {self.n_shown}",
+                 f"frame switch: {ms:.1f} ms", f"memory: {format_memory()}"]
+        if self.error:
+            lines.append(f"error: {self.error}")
+        self.gui.info.content = "  \n".join(lines)
+
+    # -- the loop -------------------------------------------------------------------------
+    def start(self) -> None:
+        self._next_play = self._next_poll = self._next_info = time.monotonic()
+        self._thread = threading.Thread(target=self._loop, name="sphkit-viewer", daemon=True)
+        self._thread.start()
+
+    def stop(self) -> None:
+        self._stop.set()
+        self._wake.set()
+        if self._thread is not None:
+            self._thread.join(timeout=5)
+
+    def _loop(self) -> None:
+        while not self._stop.is_set():
+            now = time.monotonic()
+            try:
+                if self.playing and now >= self._next_play:
+                    self._advance()
+                    self._next_play = now + 1.0 / max(float(self.gui.speed.value), 1e-3)
+                if now >= self._next_poll:
+                    self._poll()
+                    self._next_poll = now + (LIVE_POLL if self.source.live else IDLE_POLL)
+                if self._dirty:
+                    self.render()
+                if now >= self._next_info:
+                    self._update_info()
+                    self._next_info = now + INFO_EVERY
+                self.error = ""
+            except Exception as exc:        # keep serving; show the problem in the panel
+                log.exception("viewer loop")
+                self.error = f"{type(exc).__name__}: {exc}"
+                self._stop.wait(0.5)
+            deadlines = [self._next_poll, self._next_info] + ([self._next_play] if self.playing else [])
+            self._wake.wait(timeout=max(0.0, min(deadlines) - time.monotonic()))
+            self._wake.clear()
+
+    def _advance(self) -> None:
+        n = self.source.n_frames
+        if self.k + 1 < n:
+            self.goto(self.k + 1)
+        elif self.gui.loop.value and n:
+            self.goto(0)
+        elif not self.source.live:
+            self._set_playing(False)
+        self._sync_slider()
+
+    def _poll(self) -> None:
+        with self._lock:
+            was_last = self.k >= self.source.n_frames - 1
+            if self.source.refresh():
+                self._follow(was_last)
+
+    def _follow(self, was_last: bool) -> None:
+        n, g = self.source.n_frames, self.gui
+        if self.shown < 0 and n:            # the first frame of a run opened empty
+            self.options = fields.color_options(self.source.frame(0), self.source.dim)
+            g.color_by.options = self.options
+        lo, hi, step = time_slider_range(self.source.times)
+        g.time.max, g.time.min, g.time.step = hi, lo, step
+        self.gauges.reload(self.source.gauges())
+        if n and (self.k >= n or (g.follow.value and not self.playing) or
+                  (was_last and self.playing and not g.loop.value)):
+            self.goto(n - 1)
+            self._sync_slider()
+        self._invalidate()
