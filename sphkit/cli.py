@@ -128,6 +128,28 @@ def simulate(scene, out, t_end, sets, resume, force):
 
 @main.command()
 @click.argument("run", type=click.Path(exists=True))
+@click.option("--out", "out_png", default=None, help="PNG to write (default: RUN folder/gauges.png).")
+@click.option("--quantity", default="pressure", show_default=True)
+@click.option("--time-unit", type=click.Choice(["s", "ms", "us"]), default="ms", show_default=True)
+def gauges(run, out_png, quantity, time_unit):
+    """Plot the gauge time series of RUN (peaks labelled) into a PNG."""
+    from pathlib import Path
+    from .plots import plot_gauges
+    folder = Path(run) if Path(run).is_dir() else Path(run).parent
+    out_png = out_png or str(folder / "gauges.png")
+    scale = {"s": 1.0, "ms": 1e-3, "us": 1e-6}[time_unit]
+    try:
+        peaks = plot_gauges(run, out_png, quantity=quantity, time_unit=scale, unit_label=time_unit)
+    except (ValueError, KeyError, OSError) as exc:
+        click.echo(f"error: {exc}", err=True)
+        sys.exit(2)
+    for name, (t, y) in peaks.items():
+        click.echo(f"{name:24s} peak {quantity} {y:.4g} at t = {t / scale:.4g} {time_unit}")
+    click.echo(f"plot: {out_png}")
+
+
+@main.command()
+@click.argument("run", type=click.Path(exists=True))
 @click.option("--host", default="127.0.0.1", show_default=True, help="Address to bind.")
 @click.option("--port", default=8080, show_default=True, type=int,
               help="Port to try first (viser moves to a free one; the bound URL is printed).")
