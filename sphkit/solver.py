@@ -6,7 +6,6 @@ restoring (and, in :func:`run`, writing) the last good state.
 """
 from __future__ import annotations
 
-import time as _time
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -213,7 +212,8 @@ class Simulation:
     # ---- state for checkpoints ------------------------------------------------------
     def state(self) -> tuple[dict, dict]:
         arrays = {k: getattr(self.F, k).copy() for k in STATE}
-        return arrays, {"t": self.t, "step": self.step_count, "dt_prev": self.dt_prev}
+        return arrays, {"t": self.t, "step": self.step_count, "dt_prev": self.dt_prev,
+                        "dt_first": self._dt_first}
 
     def load_state(self, arrays: dict, clock: dict):
         for k in STATE:
@@ -222,6 +222,7 @@ class Simulation:
                                  f"expected {getattr(self.F, k).shape}")
             getattr(self.F, k)[:] = arrays[k]
         self.t, self.step_count, self.dt_prev = float(clock["t"]), int(clock["step"]), float(clock["dt_prev"])
+        self._dt_first = float(clock.get("dt_first", 0.0))
 
     # ---- observables ------------------------------------------------------------------
     def kinetic_energy(self) -> float:

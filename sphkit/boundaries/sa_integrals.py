@@ -267,6 +267,7 @@ _HALF_PI = 0.5 * math.pi
 _INF = math.inf
 _ZTINY = 1e-12  # zeta/h below this is treated as 0 (error ~1e-12)
 _TIE = 1e-10  # crossings within _TIE*h of each other do not hide each other
+_GRADE = 1.0  # graded pieces are at most _GRADE times as long as their distance to the pole
 _MAXPCS = 128  # graded pieces per interval (never more than ~100 are needed)
 
 
@@ -378,7 +379,7 @@ def _grade_left(a, b, s, pc, cnt):
     s = max(s, 1e-14 * (b - a))
     x = a
     while x < b and cnt < _MAXPCS:
-        y = x + (x - a) + s
+        y = x + _GRADE * ((x - a) + s)
         if y > b:
             y = b
         pc[cnt, 0] = x
@@ -394,7 +395,7 @@ def _grade_right(a, b, s, pc, cnt):
     s = max(s, 1e-14 * (b - a))
     y = b
     while y > a and cnt < _MAXPCS:
-        x = y - (b - y) - s
+        x = y - _GRADE * ((b - y) + s)
         if x < a:
             x = a
         pc[cnt, 0] = x
@@ -408,7 +409,7 @@ def _grade_right(a, b, s, pc, cnt):
 def _grade(a, b, sa, sb, pc):
     """Split [a, b] so that no piece is longer than its distance to a pole lying sa before a
     or sb after b (Gauss-Legendre then converges like 5.8**(-2n) on every piece)."""
-    ln = b - a
+    ln = (b - a) / _GRADE
     if sa < ln and sb < ln:
         m = 0.5 * (a + b)
         cnt = _grade_left(a, m, sa, pc, 0)
@@ -509,8 +510,67 @@ def _foot_angle_2d(x0x, x0y, A, N, f, tx, ty, nx, ny):
 
 
 @numba.njit(cache=True)
-def _segment_2d(x0x, x0y, h, kid, A, B, N, elems, k, exits, order, cr_r, cr_t, cr_i, bp, pc):
-    ne = elems.shape[0]
+def _relevant_2d(x0x, x0y, h, A, B, N, elems, e, zeta, exits, R, rel):
+    """Indices (into A, B, N) of the other segments that can be crossed, within R, by a ray
+    through segment e; written to rel, count returned. A segment is dropped when it lies
+    (up to _TIE*h) outside the wedge x0-e, at or above x0's level, or, without exits, on or
+    behind e's line."""
+    nx = N[e, 0]
+    ny = N[e, 1]
+    vax = A[e, 0] - x0x
+    vay = A[e, 1] - x0y
+    vbx = B[e, 0] - x0x
+    vby = B[e, 1] - x0y
+    pax = -vay
+    pay = vax
+    if pax * vbx + pay * vby < 0.0:
+        pax = -pax
+        pay = -pay
+    pbx = -vby
+    pby = vbx
+    if pbx * vax + pby * vay < 0.0:
+        pbx = -pbx
+        pby = -pby
+    la = math.sqrt(pax * pax + pay * pay)
+    lb = math.sqrt(pbx * pbx + pby * pby)
+    sides = zeta > 0.0 and la > 0.0 and lb > 0.0
+    if sides:
+        pax /= la
+        pay /= la
+        pbx /= lb
+        pby /= lb
+    tol = _TIE * h
+    nrel = 0
+    for kk in range(elems.shape[0]):
+        f = elems[kk]
+        if f == e:
+            continue
+        zf = (x0x - A[f, 0]) * N[f, 0] + (x0y - A[f, 1]) * N[f, 1]
+        if abs(zf) >= R:
+            continue
+        px = A[f, 0] - x0x
+        py = A[f, 1] - x0y
+        qx = B[f, 0] - x0x
+        qy = B[f, 1] - x0y
+        zp = zeta + px * nx + py * ny
+        zq = zeta + qx * nx + qy * ny
+        if zp >= zeta - tol and zq >= zeta - tol:
+            continue
+        if (not exits) and zp <= tol and zq <= tol:
+            continue
+        if sides:
+            if px * pax + py * pay <= tol and qx * pax + qy * pay <= tol:
+                continue
+            if px * pbx + py * pby <= tol and qx * pbx + qy * pby <= tol:
+                continue
+        rel[nrel] = f
+        nrel += 1
+    return nrel
+
+
+@numba.njit(cache=True)
+def _segment_2d(x0x, x0y, h, kid, A, B, N, elems, k, exits, order,
+                cr_r, cr_t, cr_i, rel, bp, pc):
     e = elems[k]
     R = _SUPPORT[kid] * h
     zero = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
@@ -536,7 +596,8 @@ def _segment_2d(x0x, x0y, h, kid, A, B, N, elems, k, exits, order, cr_r, cr_t, c
     if not hi > lo:
         return zero
     npc = _NPIECE[kid]
-    # ---- split points
+    nrel = _relevant_2d(x0x, x0y, h, A, B, N, elems, e, zeta, exits, R, rel)
+    # ---- split points: psi = 0, knots of e; ends, foot and knot directions of the others
     nb = 2
     bp[0] = lo
     bp[1] = hi
@@ -547,10 +608,8 @@ def _segment_2d(x0x, x0y, h, kid, A, B, N, elems, k, exits, order, cr_r, cr_t, c
             g = math.acos(zeta / kn)
             nb = _push(bp, nb, g, lo, hi)
             nb = _push(bp, nb, -g, lo, hi)
-    for kk in range(ne):
-        f = elems[kk]
-        if f == e:
-            continue
+    for kk in range(nrel):
+        f = rel[kk]
         for end in range(2):
             if end == 0:
                 px = A[f, 0] - x0x
@@ -592,13 +651,11 @@ def _segment_2d(x0x, x0y, h, kid, A, B, N, elems, k, exits, order, cr_r, cr_t, c
                 sb = _HALF_PI - b
             else:
                 sa = a + _HALF_PI
-        if ne > 1:
+        if nrel > 0:
             dmx = math.sin(mid) * tx - math.cos(mid) * nx
             dmy = math.sin(mid) * ty - math.cos(mid) * ny
-            for kk in range(ne):
-                f = elems[kk]
-                if f == e:
-                    continue
+            for kk in range(nrel):
+                f = rel[kk]
                 r, typ = _cross2d(x0x, x0y, dmx, dmy, A, B, N, f, R)
                 if typ == 0:
                     continue
@@ -624,12 +681,10 @@ def _segment_2d(x0x, x0y, h, kid, A, B, N, elems, k, exits, order, cr_r, cr_t, c
                 dy = sp * ty - cp * ny
                 re = zeta / cp
                 rout = R
-                if ne > 1:
+                if nrel > 0:
                     m = 0
-                    for kk in range(ne):
-                        f = elems[kk]
-                        if f == e:
-                            continue
+                    for kk in range(nrel):
+                        f = rel[kk]
                         r, typ = _cross2d(x0x, x0y, dx, dy, A, B, N, f, R)
                         if typ != 0 and abs(r - re) > tie:
                             cr_r[m] = r
@@ -677,10 +732,11 @@ def sa_segment_2d(x0x, x0y, h, kid, A, B, N, elems, k, exits, order):
     cr_r = np.empty(ne)
     cr_t = np.empty(ne, dtype=np.int64)
     cr_i = np.empty(ne, dtype=np.int64)
+    rel = np.empty(ne, dtype=np.int64)
     bp = np.empty(16 + 10 * ne)
     pc = np.empty((_MAXPCS, 2))
     return _segment_2d(x0x, x0y, h, kid, A, B, N, elems, k, exits, order,
-                       cr_r, cr_t, cr_i, bp, pc)
+                       cr_r, cr_t, cr_i, rel, bp, pc)
 
 
 @numba.njit(cache=True)
@@ -692,11 +748,12 @@ def sa_elements_2d(x0x, x0y, h, kid, A, B, N, elems, exits, order, out):
     cr_r = np.empty(ne)
     cr_t = np.empty(ne, dtype=np.int64)
     cr_i = np.empty(ne, dtype=np.int64)
+    rel = np.empty(ne, dtype=np.int64)
     bp = np.empty(16 + 10 * ne)
     pc = np.empty((_MAXPCS, 2))
     for k in range(ne):
         res = _segment_2d(x0x, x0y, h, kid, A, B, N, elems, k, exits, order,
-                          cr_r, cr_t, cr_i, bp, pc)
+                          cr_r, cr_t, cr_i, rel, bp, pc)
         for c in range(8):
             out[k, c] = res[c]
 
@@ -750,9 +807,180 @@ def _cross3d(x0x, x0y, x0z, dx, dy, dz, T, N, f, R):
 
 
 @numba.njit(cache=True)
+def _relevant_3d(x0x, x0y, x0z, h, T, N, elems, e, zeta, exits, R, rel):
+    """3D analogue of _relevant_2d: the cone x0-e is bounded by the three planes through x0
+    and the edges of e."""
+    nx = N[e, 0]
+    ny = N[e, 1]
+    nz = N[e, 2]
+    tol = _TIE * h
+    # side planes s_i = (V_i - x0) x (V_j - x0), oriented toward the third vertex
+    s = np.empty((3, 3))  # small, per call
+    sides = zeta > 0.0
+    for i in range(3):
+        j = (i + 1) % 3
+        kk = (i + 2) % 3
+        ax = T[e, i, 0] - x0x
+        ay = T[e, i, 1] - x0y
+        az = T[e, i, 2] - x0z
+        bx = T[e, j, 0] - x0x
+        by = T[e, j, 1] - x0y
+        bz = T[e, j, 2] - x0z
+        cx = ay * bz - az * by
+        cy = az * bx - ax * bz
+        cz = ax * by - ay * bx
+        o = cx * (T[e, kk, 0] - x0x) + cy * (T[e, kk, 1] - x0y) + cz * (T[e, kk, 2] - x0z)
+        ln = math.sqrt(cx * cx + cy * cy + cz * cz)
+        if o == 0.0 or ln == 0.0:
+            sides = False
+            ln = 1.0
+        sg = 1.0 if o > 0.0 else -1.0
+        s[i, 0] = sg * cx / ln
+        s[i, 1] = sg * cy / ln
+        s[i, 2] = sg * cz / ln
+    nrel = 0
+    for q in range(elems.shape[0]):
+        f = elems[q]
+        if f == e:
+            continue
+        zf = ((x0x - T[f, 0, 0]) * N[f, 0] + (x0y - T[f, 0, 1]) * N[f, 1]
+              + (x0z - T[f, 0, 2]) * N[f, 2])
+        if abs(zf) >= R:
+            continue
+        above = True
+        behind = True
+        for v in range(3):
+            z = zeta + ((T[f, v, 0] - x0x) * nx + (T[f, v, 1] - x0y) * ny
+                        + (T[f, v, 2] - x0z) * nz)
+            if z < zeta - tol:
+                above = False
+            if z > tol:
+                behind = False
+        if above or ((not exits) and behind):
+            continue
+        out = False
+        if sides:
+            for i in range(3):
+                allout = True
+                for v in range(3):
+                    d = ((T[f, v, 0] - x0x) * s[i, 0] + (T[f, v, 1] - x0y) * s[i, 1]
+                         + (T[f, v, 2] - x0z) * s[i, 2])
+                    if d > tol:
+                        allout = False
+                        break
+                if allout:
+                    out = True
+                    break
+        if out:
+            continue
+        rel[nrel] = f
+        nrel += 1
+    return nrel
+
+
+@numba.njit(cache=True)
+def _edge_2d(pix, piy, pjx, pjy, o):
+    """Inward unit normal (mx, my) of the edge Pi -> Pj of a triangle of orientation o, and
+    a = m . (0 - Pi), the signed distance of the origin (the foot) inside that edge."""
+    ex = pjx - pix
+    ey = pjy - piy
+    el = math.sqrt(ex * ex + ey * ey)
+    if el == 0.0:
+        return 0.0, 0.0, 0.0
+    mx = -o * ey / el
+    my = o * ex / el
+    return mx, my, -(mx * pix + my * piy)
+
+
+@numba.njit(cache=True)
+def _clip_ray(cx, cy, m0x, m0y, a0, m1x, m1y, a1, m2x, m2y, a2):
+    """Part [rin, rout] of the in-plane ray {rho c, rho >= 0} inside the triangle
+    (Cyrus-Beck), with the edges that bound it (-1: none)."""
+    rin = 0.0
+    rout = _INF
+    ein = -1
+    eout = -1
+    for i in range(3):
+        if i == 0:
+            mx, my, ai = m0x, m0y, a0
+        elif i == 1:
+            mx, my, ai = m1x, m1y, a1
+        else:
+            mx, my, ai = m2x, m2y, a2
+        bi = mx * cx + my * cy
+        if bi > 0.0:
+            t = -ai / bi
+            if t > rin:
+                rin = t
+                ein = i
+        elif bi < 0.0:
+            t = -ai / bi
+            if t < rout:
+                rout = t
+                eout = i
+        elif ai < 0.0:
+            return 0.0, -1, -1.0, -1
+    return rin, ein, rout, eout
+
+
+@numba.njit(cache=True)
+def _inner8(kid, h, zeta, a, b, order, pci):
+    """int_a^b over the polar angle phi (from -n) of the 8 separable radial-angular factors
+    (I2 s, J2 s^2, J2 s c, J1 s, J1 s c^2, J3 s^3, J3 s^2 c, J3 s c^2), s = sin phi, c = cos
+    phi, primitives at zeta/(h cos phi); [a, b] must lie within one knot interval."""
+    A0 = 0.0
+    A1 = 0.0
+    A2 = 0.0
+    A3 = 0.0
+    A4 = 0.0
+    A5 = 0.0
+    A6 = 0.0
+    A7 = 0.0
+    if b > a:
+        sb = (_HALF_PI - b) if zeta > 0.0 else _INF
+        npi = _grade(a, b, _INF, sb, pci)
+        for ip in range(npi):
+            hh = 0.5 * (pci[ip, 1] - pci[ip, 0])
+            cc = 0.5 * (pci[ip, 1] + pci[ip, 0])
+            for iq in range(order):
+                ph = cc + hh * _GX[order, iq]
+                ws = hh * _GW[order, iq]
+                sf = math.sin(ph)
+                cf = math.cos(ph)
+                i2, j1, j2, j3 = sa_prims_3d(kid, zeta / cf / h)
+                ws *= sf
+                A0 += ws * i2
+                A3 += ws * j1
+                t = ws * sf
+                A1 += t * j2
+                A5 += t * sf * j3
+                A6 += t * cf * j3
+                t = ws * cf
+                A2 += t * j2
+                A4 += t * cf * j1
+                A7 += t * cf * j3
+    return A0, A1, A2, A3, A4, A5, A6, A7
+
+
+@numba.njit(cache=True)
+def _cum_eval(kid, h, zeta, order, pci, phis, ctab, ncum, ph):
+    """Cumulative separable factors C(ph) = int_0^ph (see _inner8), from the table at the
+    knot angles phis[:ncum] plus one partial piece."""
+    if ph >= phis[ncum - 1]:
+        i = ncum - 1
+        return (ctab[i, 0], ctab[i, 1], ctab[i, 2], ctab[i, 3], ctab[i, 4], ctab[i, 5],
+                ctab[i, 6], ctab[i, 7])
+    i = 0
+    while i + 1 < ncum and phis[i + 1] <= ph:
+        i += 1
+    v = _inner8(kid, h, zeta, phis[i], ph, order, pci)
+    return (ctab[i, 0] + v[0], ctab[i, 1] + v[1], ctab[i, 2] + v[2], ctab[i, 3] + v[3],
+            ctab[i, 4] + v[4], ctab[i, 5] + v[5], ctab[i, 6] + v[6], ctab[i, 7] + v[7])
+
+
+@numba.njit(cache=True)
 def _triangle_3d(x0x, x0y, x0z, h, kid, T, N, elems, k, exits, order,
-                 cr_r, cr_t, cr_i, bp, pco, pci):
-    ne = elems.shape[0]
+                 cr_r, cr_t, cr_i, rel, bp, pco, pci, phis, ctab):
     e = elems[k]
     R = _SUPPORT[kid] * h
     zero = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
@@ -799,6 +1027,9 @@ def _triangle_3d(x0x, x0y, x0z, h, kid, T, N, elems, k, exits, order,
     c = math.sqrt(R * R - zeta * zeta)
     npc = _NPIECE[kid]
     inside = a0 >= 0.0 and a1 >= 0.0 and a2 >= 0.0
+    # quick reject: the triangle lies beyond distance c of the foot (outside an edge line)
+    if a0 <= -c or a1 <= -c or a2 <= -c:
+        return zero
     # angular range (relative to thc)
     if inside:
         thc = 0.0
@@ -838,7 +1069,27 @@ def _triangle_3d(x0x, x0y, x0z, h, kid, T, N, elems, k, exits, order,
                     nb = _push(bp, nb, _wrap(pu + g), lo, hi)
                     nb = _push(bp, nb, _wrap(pu - g), lo, hi)
     _isort(bp, nb)
-    # inner knot angles phi_k = acos(zeta / (k h))
+    nrel = _relevant_3d(x0x, x0y, x0z, h, T, N, elems, e, zeta, exits, R, rel)
+    if nrel == 0:
+        # ---- fast path: the integrand separates in (theta, phi)
+        phR = math.acos(zeta / R)
+        ncum = 1
+        phis[0] = 0.0
+        for q in range(8):
+            ctab[0, q] = 0.0
+        for j in range(1, npc):
+            kn = _KNOTS[kid, j] * h
+            if kn > zeta:
+                pk = math.acos(zeta / kn)
+                if pk > phis[ncum - 1] and pk < phR:
+                    phis[ncum] = pk
+                    ncum += 1
+        phis[ncum] = phR
+        ncum += 1
+        for i in range(1, ncum):
+            v = _inner8(kid, h, zeta, phis[i - 1], phis[i], order, pci)
+            for q in range(8):
+                ctab[i, q] = ctab[i - 1, q] + v[q]
     om = 0.0
     gx = 0.0
     gy = 0.0
@@ -862,6 +1113,52 @@ def _triangle_3d(x0x, x0y, x0z, h, kid, T, N, elems, k, exits, order,
         cmy = math.sin(mid + thc)
         rin, ein, rout, eout = _clip_ray(cmx, cmy, m0x, m0y, a0, m1x, m1y, a1, m2x, m2y, a2)
         if not (rin < rout) or rin >= c:
+            continue
+        if nrel == 0 and ein < 0 and rout >= c:
+            # whole cone 0 <= phi < phi_R on this azimuth interval: exact in theta
+            ta = a + thc
+            tb = b + thc
+            sa_ = math.sin(ta)
+            sb_ = math.sin(tb)
+            ca_ = math.cos(ta)
+            cb_ = math.cos(tb)
+            W = b - a
+            ic = sb_ - sa_
+            is_ = ca_ - cb_
+            s2 = sb_ * cb_ - sa_ * ca_
+            icc = 0.5 * (W + s2)
+            iss = 0.5 * (W - s2)
+            ics = 0.5 * (sb_ * sb_ - sa_ * sa_)
+            Ex = ic * t1x + is_ * t2x
+            Ey = ic * t1y + is_ * t2y
+            Ez = ic * t1z + is_ * t2z
+            Exx = icc * t1x * t1x + 2.0 * ics * t1x * t2x + iss * t2x * t2x
+            Exy = icc * t1x * t1y + ics * (t1x * t2y + t2x * t1y) + iss * t2x * t2y
+            Exz = icc * t1x * t1z + ics * (t1x * t2z + t2x * t1z) + iss * t2x * t2z
+            Eyy = icc * t1y * t1y + 2.0 * ics * t1y * t2y + iss * t2y * t2y
+            Eyz = icc * t1y * t1z + ics * (t1y * t2z + t2y * t1z) + iss * t2y * t2z
+            Ezz = icc * t1z * t1z + 2.0 * ics * t1z * t2z + iss * t2z * t2z
+            i = ncum - 1
+            F0 = ctab[i, 0]
+            F1 = ctab[i, 1]
+            F2 = ctab[i, 2]
+            F3 = ctab[i, 3]
+            F4 = ctab[i, 4]
+            F5 = ctab[i, 5]
+            F6 = ctab[i, 6]
+            F7 = ctab[i, 7]
+            om += F0 * W
+            gx += F1 * Ex - F2 * W * nx
+            gy += F1 * Ey - F2 * W * ny
+            gz += F1 * Ez - F2 * W * nz
+            lap += F3 * W
+            lapn += F4 * W
+            mxx += F5 * Exx - F6 * 2.0 * Ex * nx + F7 * W * nx * nx
+            mxy += F5 * Exy - F6 * (Ex * ny + nx * Ey) + F7 * W * nx * ny
+            mxz += F5 * Exz - F6 * (Ex * nz + nx * Ez) + F7 * W * nx * nz
+            myy += F5 * Eyy - F6 * 2.0 * Ey * ny + F7 * W * ny * ny
+            myz += F5 * Eyz - F6 * (Ey * nz + ny * Ez) + F7 * W * ny * nz
+            mzz += F5 * Ezz - F6 * 2.0 * Ez * nz + F7 * W * nz * nz
             continue
         sa = _INF
         sb = _INF
@@ -920,7 +1217,35 @@ def _triangle_3d(x0x, x0y, x0z, h, kid, T, N, elems, k, exits, order,
                 ex = ctx * t1x + cty * t2x
                 ey = ctx * t1y + cty * t2y
                 ez = ctx * t1z + cty * t2z
-                # inner split points: ph1, knots, ph2
+                if nrel == 0:
+                    C0, C1, C2, C3, C4, C5, C6, C7 = _cum_eval(kid, h, zeta, order, pci,
+                                                               phis, ctab, ncum, ph2)
+                    if ph1 > 0.0:
+                        D0, D1, D2, D3, D4, D5, D6, D7 = _cum_eval(kid, h, zeta, order, pci,
+                                                                   phis, ctab, ncum, ph1)
+                        C0 -= D0
+                        C1 -= D1
+                        C2 -= D2
+                        C3 -= D3
+                        C4 -= D4
+                        C5 -= D5
+                        C6 -= D6
+                        C7 -= D7
+                    W = wth
+                    om += C0 * W
+                    gx += W * (C1 * ex - C2 * nx)
+                    gy += W * (C1 * ey - C2 * ny)
+                    gz += W * (C1 * ez - C2 * nz)
+                    lap += C3 * W
+                    lapn += C4 * W
+                    mxx += W * (C5 * ex * ex - C6 * 2.0 * ex * nx + C7 * nx * nx)
+                    mxy += W * (C5 * ex * ey - C6 * (ex * ny + nx * ey) + C7 * nx * ny)
+                    mxz += W * (C5 * ex * ez - C6 * (ex * nz + nx * ez) + C7 * nx * nz)
+                    myy += W * (C5 * ey * ey - C6 * 2.0 * ey * ny + C7 * ny * ny)
+                    myz += W * (C5 * ey * ez - C6 * (ey * nz + ny * ez) + C7 * ny * nz)
+                    mzz += W * (C5 * ez * ez - C6 * 2.0 * ez * nz + C7 * nz * nz)
+                    continue
+                # ---- general path: other elements may hide or end this element's rays
                 ia = ph1
                 for j in range(1, npc + 1):
                     if j < npc:
@@ -949,22 +1274,18 @@ def _triangle_3d(x0x, x0y, x0z, h, kid, T, N, elems, k, exits, order,
                                 dy = sf * ey - cf * ny
                                 dz = sf * ez - cf * nz
                                 re = zeta / cf
-                                rr = R
-                                if ne > 1:
-                                    m = 0
-                                    for kk in range(ne):
-                                        f = elems[kk]
-                                        if f == e:
-                                            continue
-                                        r, typ = _cross3d(x0x, x0y, x0z, dx, dy, dz, T, N, f, R)
-                                        if typ != 0 and abs(r - re) > tie:
-                                            cr_r[m] = r
-                                            cr_t[m] = typ
-                                            cr_i[m] = f
-                                            m += 1
-                                    rr = _owned_until(re, e, cr_r, cr_t, cr_i, m, exits, R)
-                                    if rr < 0.0:
-                                        continue
+                                m = 0
+                                for q in range(nrel):
+                                    f = rel[q]
+                                    r, typ = _cross3d(x0x, x0y, x0z, dx, dy, dz, T, N, f, R)
+                                    if typ != 0 and abs(r - re) > tie:
+                                        cr_r[m] = r
+                                        cr_t[m] = typ
+                                        cr_i[m] = f
+                                        m += 1
+                                rr = _owned_until(re, e, cr_r, cr_t, cr_i, m, exits, R)
+                                if rr < 0.0:
+                                    continue
                                 i2, j1, j2, j3 = sa_prims_3d(kid, re / h)
                                 if rr < R:
                                     o1, o2, o3, o4 = sa_prims_3d(kid, rr / h)
@@ -997,51 +1318,6 @@ def _triangle_3d(x0x, x0y, x0z, h, kid, T, N, elems, k, exits, order,
 
 
 @numba.njit(cache=True)
-def _edge_2d(pix, piy, pjx, pjy, o):
-    """Inward unit normal (mx, my) of the edge Pi -> Pj of a triangle of orientation o, and
-    a = m . (0 - Pi), the signed distance of the origin (the foot) inside that edge."""
-    ex = pjx - pix
-    ey = pjy - piy
-    el = math.sqrt(ex * ex + ey * ey)
-    if el == 0.0:
-        return 0.0, 0.0, 0.0
-    mx = -o * ey / el
-    my = o * ex / el
-    return mx, my, -(mx * pix + my * piy)
-
-
-@numba.njit(cache=True)
-def _clip_ray(cx, cy, m0x, m0y, a0, m1x, m1y, a1, m2x, m2y, a2):
-    """Part [rin, rout] of the in-plane ray {rho c, rho >= 0} inside the triangle
-    (Cyrus-Beck), with the edges that bound it (-1: none)."""
-    rin = 0.0
-    rout = _INF
-    ein = -1
-    eout = -1
-    for i in range(3):
-        if i == 0:
-            mx, my, ai = m0x, m0y, a0
-        elif i == 1:
-            mx, my, ai = m1x, m1y, a1
-        else:
-            mx, my, ai = m2x, m2y, a2
-        bi = mx * cx + my * cy
-        if bi > 0.0:
-            t = -ai / bi
-            if t > rin:
-                rin = t
-                ein = i
-        elif bi < 0.0:
-            t = -ai / bi
-            if t < rout:
-                rout = t
-                eout = i
-        elif ai < 0.0:
-            return 0.0, -1, -1.0, -1
-    return rin, ein, rout, eout
-
-
-@numba.njit(cache=True)
 def sa_triangle_3d(x0x, x0y, x0z, h, kid, T, N, elems, k, exits, order):
     """SA integrals of the 3D wall triangle elems[k] for the particle at x0.
 
@@ -1054,11 +1330,14 @@ def sa_triangle_3d(x0x, x0y, x0z, h, kid, T, N, elems, k, exits, order):
     cr_r = np.empty(ne)
     cr_t = np.empty(ne, dtype=np.int64)
     cr_i = np.empty(ne, dtype=np.int64)
+    rel = np.empty(ne, dtype=np.int64)
     bp = np.empty(40)
     pco = np.empty((_MAXPCS, 2))
     pci = np.empty((_MAXPCS, 2))
+    phis = np.empty(_MAXPIECE + 2)
+    ctab = np.empty((_MAXPIECE + 2, 8))
     return _triangle_3d(x0x, x0y, x0z, h, kid, T, N, elems, k, exits, order,
-                        cr_r, cr_t, cr_i, bp, pco, pci)
+                        cr_r, cr_t, cr_i, rel, bp, pco, pci, phis, ctab)
 
 
 @numba.njit(cache=True)
@@ -1069,12 +1348,15 @@ def sa_elements_3d(x0x, x0y, x0z, h, kid, T, N, elems, exits, order, out):
     cr_r = np.empty(ne)
     cr_t = np.empty(ne, dtype=np.int64)
     cr_i = np.empty(ne, dtype=np.int64)
+    rel = np.empty(ne, dtype=np.int64)
     bp = np.empty(40)
     pco = np.empty((_MAXPCS, 2))
     pci = np.empty((_MAXPCS, 2))
+    phis = np.empty(_MAXPIECE + 2)
+    ctab = np.empty((_MAXPIECE + 2, 8))
     for k in range(ne):
         res = _triangle_3d(x0x, x0y, x0z, h, kid, T, N, elems, k, exits, order,
-                           cr_r, cr_t, cr_i, bp, pco, pci)
+                           cr_r, cr_t, cr_i, rel, bp, pco, pci, phis, ctab)
         for c in range(12):
             out[k, c] = res[c]
 

@@ -71,4 +71,5 @@ def serve(run_path, *, host: str = "127.0.0.1", port: int = 8080, block: bool = 
         pass
     finally:
         handle.stop()
+        print(f"sphkit view: stopped ({format_memory()})", flush=True)
     return handle

@@ -1,6 +1,6 @@
 """Camera: 2D runs flat (x right, y up, looking down -z at the domain), 3D runs in an
-oblique orbit view. The domain box comes from the scene's ``[domain]``; without one, from
-the bounds of the first frame.
+oblique orbit view. The box framed is the scene's ``[domain]`` grown to hold the first
+frame's particles (wall layers may lie outside the domain).
 
 ``setup_camera`` sets the server's initial camera (also the "reset view" target) for a
 typical 16:10 window; ``fit_client`` refits a connected client to its actual window size,
@@ -19,8 +19,9 @@ MARGIN = 1.08           # the domain fills 1/MARGIN of the free view
 
 def domain_box(source, points: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
     box = source.domain()
-    if box is None and points is not None and len(points):
-        box = points.min(axis=0).astype(np.float64), points.max(axis=0).astype(np.float64)
+    if points is not None and len(points):
+        lo, hi = points.min(axis=0).astype(np.float64), points.max(axis=0).astype(np.float64)
+        box = (lo, hi) if box is None else (np.minimum(box[0], lo), np.maximum(box[1], hi))
     return box if box is not None else (np.zeros(3), np.ones(3))
 
 

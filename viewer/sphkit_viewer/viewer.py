@@ -1,11 +1,11 @@
 """The replay viewer: state, GUI behaviour and the render loop.
 
-One background thread (``_loop``) owns the run: it advances playback, polls a live run
-(``refresh()`` every ``LIVE_POLL`` s while it is written, ``IDLE_POLL`` s otherwise) and
-renders. GUI callbacks only change state and wake it, so a dragged slider or a fast
-playback never queues up reads: the loop renders the newest requested frame. Rendering reads
-one frame, colours it and updates one point cloud (the fluid; the wall cloud is re-sent only
-if the walls move).
+One background thread (``_loop``) owns the run: it advances playback, polls the run
+(``refresh()`` every ``LIVE_POLL`` s while it is being written, ``IDLE_POLL`` s otherwise)
+and renders. GUI callbacks only change state and wake it, so a dragged slider or a fast
+playback never queues up reads: the loop renders the newest requested frame. A render reads
+one frame, colours it and updates one point cloud (the fluid; the wall cloud is re-sent
+only if the walls move).
 """
 from __future__ import annotations
 
@@ -21,6 +21,7 @@ from .camera import setup_camera
 from .gauges import GaugePlot
 from .gui import build_controls, time_slider_range
 from .memory import format_memory
+from .paint import masks, paint
 from .source import WALL_PHASE, FrameSource
 from .walls import Walls
 
@@ -31,42 +32,42 @@ INFO_EVERY = 1.0   # s between updates of the info panel (memory, status)
 
 
 class Viewer:
+    """Replays ``source`` on ``server``: ``goto(k)`` requests a frame, ``render()`` shows
+    it now; ``k`` (requested), ``shown`` (last rendered), ``timings``, ``error``."""
+
     def __init__(self, server: viser.ViserServer, source: FrameSource):
         self.server, self.source = server, source
-        self.k = 0                      # frame requested
-        self.shown = -1                 # frame last rendered
-        self.n_shown = 0                # particles drawn in it (fluid + walls)
-        self.renders = 0
+        self.k = source.n_frames - 1 if source.live else 0   # a live run opens at its end
+        self.k = max(self.k, 0)
+        self.shown, self.n_shown, self.renders = -1, 0, 0
         self.timings = {"read": 0.0, "colour": 0.0, "push": 0.0}
-        self.playing = False
-        self.error = ""
+        self.playing, self.error = False, ""
         self._dirty = True
-        self._lock = threading.RLock()   # render vs. state changes from callbacks
-        self._wake = threading.Event()
-        self._stop = threading.Event()
+        self._lock = threading.RLock()        # rendering vs. state changes from callbacks
+        self._wake, self._stop = threading.Event(), threading.Event()
         self._thread: threading.Thread | None = None
-        first = source.frame(0) if source.n_frames else None
+        first = source.frame(self.k) if source.n_frames else None
         self.options = fields.color_options(first, source.dim) if first else ["pressure"]
         setup_camera(server, source, first["points"] if first else None)
-        self.gui = build_controls(server.gui, times=source.times, color_options=self.options,
-                                  phases=source.phases, live=source.live,
-                                  point_size=4.0 if source.dim == 1 else 1.0,
-                                  wall_phase=WALL_PHASE if source.wall_code is not None else None)
+        self.gui = build_controls(
+            server.gui, times=source.times, color_options=self.options, phases=source.phases,
+            live=source.live, point_size=4.0 if source.dim == 1 else 1.0,
+            wall_phase=WALL_PHASE if source.wall_code is not None else None)
         with self.gui.gauge_folder:
             self.gauges = GaugePlot(server.gui, source.gauges())
         self.cloud = server.scene.add_point_cloud(
-            "/particles", np.zeros((1, 3), np.float32), colors=(0, 0, 0), point_size=self._size(),
+            "/particles", np.zeros((1, 3), np.float32), colors=(0, 0, 0), point_size=0.01,
             point_shape="circle", precision="float32", point_shading="flat", visible=False)
         self.walls = Walls(server.scene, source.scene)
         self._wire()
+        self._sync_slider()
+        colors.lut(self.gui.cmap.value)       # import matplotlib now, not in the first render
 
     # -- state changes (any thread) -------------------------------------------------------
     def goto(self, k: int) -> None:
         """Request frame ``k`` (clamped to the run); the loop renders it."""
         with self._lock:
-            k = int(np.clip(k, 0, max(self.source.n_frames - 1, 0)))
-            if k != self.k:
-                self.k = k
+            self.k = int(np.clip(k, 0, max(self.source.n_frames - 1, 0)))
             self._invalidate()
 
     def _invalidate(self) -> None:
@@ -81,7 +82,7 @@ class Viewer:
         self._wake.set()
 
     def _sync_slider(self) -> None:
-        """Show the requested frame's time on the slider (its callback is a no-op then)."""
+        """Show the requested frame's time on the slider (its callback is then a no-op)."""
         if self.source.n_frames:
             self.gui.time.value = float(self.source.times[self.k])
 
@@ -92,9 +93,8 @@ class Viewer:
 
         @g.step.on_click
         def _(event) -> None:
-            last = self.source.n_frames - 1
-            target = {"|<": 0, "<": self.k - 1, ">": self.k + 1, ">|": last}[event.target.value]
-            self.goto(target)
+            jump = {"|<": -self.k, "<": -1, ">": 1, ">|": self.source.n_frames}
+            self.goto(self.k + jump[event.target.value])
             self._sync_slider()
 
         @g.range_mode.on_update
@@ -121,84 +121,51 @@ class Viewer:
             if not self.source.n_frames:
                 return
             frame = self.source.frame(self.k)
-            lo, hi = colors.finite_range(fields.values(frame, self.gui.color_by.value)[self._fluid_mask(frame)])
+            fluid, _ = self._masks(frame)
+            lo, hi = colors.finite_range(fields.values(frame, self.gui.color_by.value)[fluid])
             step = 10.0 ** np.floor(np.log10(max(hi - lo, 1e-30) / 1000))
             for h, v in ((self.gui.vmin, lo), (self.gui.vmax, hi)):
-                h.step = float(step)
-                h.precision = int(np.clip(-np.log10(step), 0, 12))
+                h.step, h.precision = float(step), int(np.clip(-np.log10(step), 0, 12))
                 h.value = v
-            self._invalidate()
 
-    # -- rendering (loop thread) ----------------------------------------------------------
-    def _size(self) -> float:
-        dx = self.source.dx or 0.01
-        value = getattr(getattr(self, "gui", None), "point_size", None)
-        return dx * (value.value if value is not None else 1.0)
-
-    def _fluid_mask(self, frame) -> np.ndarray:
-        """Points shown in the fluid cloud: not walls, and of a phase that is switched on."""
-        n = len(frame["points"])
-        phase = frame.get("phase")
-        if phase is None:
-            return np.ones(n, bool)
-        on = np.ones(max(len(self.source.phases), int(phase.max(initial=0)) + 1), bool)
-        for code, name in enumerate(self.source.phases):
-            box = self.gui.phases.get(name)
-            on[code] = box.value if box is not None else False   # walls: no box
-        return on[np.clip(phase, 0, len(on) - 1)]
-
-    def _colour(self, frame, mask) -> tuple[np.ndarray, str]:
-        g = self.gui
-        option = g.color_by.value
-        vals = fields.values(frame, option)[mask]
-        if fields.is_integer(frame, option):
-            codes = np.unique(vals)
-            if len(codes) <= fields.MAX_CATEGORIES:
-                name = (self.source.phase_name if option == "phase" else str)
-                entries = [(name(int(c)), colors.category_color(c)) for c in codes]
-                return colors.map_categorical(vals), colors.legend_categorical(option, entries)
-        if g.range_mode.value == "fixed":
-            lo, hi = float(g.vmin.value), float(g.vmax.value)
-        else:
-            lo, hi = colors.finite_range(vals)
-        unit = self.source.run.units.get(option.strip("|").split(" ")[0], "")
-        label = f"{option} [{unit}]" if unit and unit != "-" else option
-        return colors.map_continuous(vals, lo, hi, g.cmap.value), colors.legend_continuous(label, lo, hi, g.cmap.value)
+    # -- rendering ------------------------------------------------------------------------
+    def _masks(self, frame):
+        shown = {name: box.value for name, box in self.gui.phases.items()}
+        return masks(frame, self.source.phases, shown, self.source.wall_code)
 
     def render(self) -> dict[str, float]:
-        """Show the requested frame now; returns the time spent (s) reading, colouring and
-        pushing it to the viser server."""
+        """Show the requested frame now; returns the seconds spent reading it, colouring it
+        and pushing it to the viser server."""
         with self._lock:
             self._dirty = False
             if not self.source.n_frames:
                 self.gui.now.content = "Waiting for the first frame..."
                 return self.timings
-            k = self.k
+            g, k = self.gui, self.k
             t0 = time.perf_counter()
             frame = self.source.frame(k)
             t1 = time.perf_counter()
-            mask = self._fluid_mask(frame)
-            rgb, legend = self._colour(frame, mask)
+            fluid, walls = self._masks(frame)
+            fixed = (g.vmin.value, g.vmax.value) if g.range_mode.value == "fixed" else None
+            rgb, legend, _ = paint(frame, fluid, g.color_by.value, cmap=g.cmap.value,
+                                   value_range=fixed, units=self.source.run.units,
+                                   category_name=self.source.phase_name
+                                   if g.color_by.value == "phase" else str)
             pts = frame["points"]
-            walls = pts[frame["phase"] == self.source.wall_code] if (
-                self.source.wall_code is not None and "phase" in frame) else pts[:0]
-            fluid = pts[mask]
+            fluid_pts, wall_pts = pts[fluid], pts[walls]
             t2 = time.perf_counter()
-            size = self._size()
+            size = (self.source.dx or 0.01) * g.point_size.value
             with self.server.atomic():
-                if len(fluid):
-                    self.cloud.points = fluid
-                    self.cloud.colors = rgb
+                if len(fluid_pts):
+                    self.cloud.points, self.cloud.colors = fluid_pts, rgb
                 self.cloud.point_size = size
-                self.cloud.visible = bool(len(fluid))
-                self.walls.update(walls, point_size=size, visible=self.gui.walls.value)
-                self.gui.legend.content = legend
+                self.cloud.visible = bool(len(fluid_pts))
+                self.walls.update(wall_pts, point_size=size, visible=g.walls.value)
+                g.legend.content = legend
             self.gauges.set_time(float(self.source.times[k]))
-            t3 = time.perf_counter()
-            self.timings = {"read": t1 - t0, "colour": t2 - t1, "push": t3 - t2}
-            self.shown = k
-            self.n_shown = len(fluid) + len(walls)
-            self.renders += 1
+            self.timings = {"read": t1 - t0, "colour": t2 - t1, "push": time.perf_counter() - t2}
+            self.shown, self.renders = k, self.renders + 1
+            self.n_shown = len(fluid_pts) + (len(wall_pts) if g.walls.value else 0)
             self._update_info()
             return self.timings
 
@@ -207,10 +174,10 @@ class Viewer:
         now = f"**t = {s.times[k]:.6g} s**, frame {k + 1} of {s.n_frames}" if k >= 0 else "no frame yet"
         if self.gui.now.content != now:
             self.gui.now.content = now
-        ms = sum(self.timings.values()) * 1e3
-        status = "live (being written)" if s.live else s.status
-        lines = [f"run: {status}", f"particles shown: {self.n_shown}",
-                 f"frame switch: {ms:.1f} ms", f"memory: {format_memory()}"]
+        lines = [f"run: {'live (being written)' if s.live else s.status}",
+                 f"particles shown: {self.n_shown}",
+                 f"frame switch: {sum(self.timings.values()) * 1e3:.1f} ms",
+                 f"memory: {format_memory()}"]
         if self.error:
             lines.append(f"error: {self.error}")
         self.gui.info.content = "  \n".join(lines)
@@ -243,8 +210,8 @@ class Viewer:
                     self._update_info()
                     self._next_info = now + INFO_EVERY
                 self.error = ""
-            except Exception as exc:        # keep serving; show the problem in the panel
-                log.exception("viewer loop")
+            except Exception as exc:          # keep serving; show the problem in the panel
+                log.exception("sphkit view: render loop")
                 self.error = f"{type(exc).__name__}: {exc}"
                 self._stop.wait(0.5)
             deadlines = [self._next_poll, self._next_info] + ([self._next_play] if self.playing else [])
@@ -265,18 +232,19 @@ class Viewer:
         with self._lock:
             was_last = self.k >= self.source.n_frames - 1
             if self.source.refresh():
-                self._follow(was_last)
+                self._new_frames(was_last)
 
-    def _follow(self, was_last: bool) -> None:
+    def _new_frames(self, was_last: bool) -> None:
+        """The frame count changed: update the slider, gauges, and follow the run's end."""
         n, g = self.source.n_frames, self.gui
-        if self.shown < 0 and n:            # the first frame of a run opened empty
+        if self.shown < 0 and n:              # the first frame of a run opened empty
             self.options = fields.color_options(self.source.frame(0), self.source.dim)
             g.color_by.options = self.options
         lo, hi, step = time_slider_range(self.source.times)
         g.time.max, g.time.min, g.time.step = hi, lo, step
         self.gauges.reload(self.source.gauges())
-        if n and (self.k >= n or (g.follow.value and not self.playing) or
-                  (was_last and self.playing and not g.loop.value)):
+        if n and (self.k >= n or (g.follow.value and not self.playing)
+                  or (was_last and self.playing and not g.loop.value)):
             self.goto(n - 1)
             self._sync_slider()
         self._invalidate()
