@@ -9,12 +9,14 @@ leaving room for the GUI panel on the right.
 from __future__ import annotations
 
 import math
+import time
 
 import numpy as np
 
 FOV = math.radians(50.0)
 PANEL_PX = 400          # width of viser's control panel ("large") plus its margin
 MARGIN = 1.08           # the domain fills 1/MARGIN of the free view
+SETTLE = 3.0            # s after connecting during which a new window size always refits
 
 
 def domain_box(source, points: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
@@ -60,8 +62,34 @@ def setup_camera(server, source, points: np.ndarray | None) -> None:
     _apply(server.initial_camera, position, look, up, float(np.linalg.norm(position - look)))
 
     @server.on_client_connect
-    def fit_client(client) -> None:
-        cam = client.camera
-        position, look, up = view(box, source.dim, cam.image_width, cam.image_height)
+    def _(client) -> None:
+        _ClientFit(client, box, source.dim)
+
+
+class _ClientFit:
+    """Fits one client's camera to its window; refits when the window size changes (the
+    first size a client reports may precede its layout) unless the user moved the camera."""
+
+    def __init__(self, client, box, dim: int):
+        self.box, self.dim = box, dim
+        self.size, self.pose = None, None
+        self.t0 = time.monotonic()
+        self.fit(client.camera)
+        client.camera.on_update(self.fit)
+
+    def _moved(self, cam) -> bool:
+        if self.pose is None or time.monotonic() - self.t0 < SETTLE:
+            return False
+        tol = 1e-3 * float(np.linalg.norm(self.pose[0] - self.pose[1]))
+        return not (np.allclose(cam.position, self.pose[0], atol=tol)
+                    and np.allclose(cam.look_at, self.pose[1], atol=tol))
+
+    def fit(self, cam) -> None:
+        size = (cam.image_width, cam.image_height)
+        if size == self.size or self._moved(cam):
+            return
+        self.size = size
+        position, look, up = view(self.box, self.dim, *size)
         cam.up_direction = up
         _apply(cam, position, look, up, float(np.linalg.norm(position - look)))
+        self.pose = (position, look)

@@ -7,6 +7,8 @@ gauge) then leave gaps. Long series are thinned to ``MAX_POINTS`` samples.
 """
 from __future__ import annotations
 
+import threading
+
 import numpy as np
 
 MAX_POINTS = 2000
@@ -33,6 +35,7 @@ class GaugePlot:
 
     def __init__(self, gui, gauges: dict):
         self.gui = gui
+        self._lock = threading.RLock()     # called from the render loop and GUI callbacks
         self.data: dict = {}
         self.t = 0.0
         self.note = gui.add_markdown("No gauges in this run.")
@@ -47,6 +50,10 @@ class GaugePlot:
         self.reload(gauges)
 
     def reload(self, gauges: dict) -> None:
+        with self._lock:
+            self._reload(gauges)
+
+    def _reload(self, gauges: dict) -> None:
         self.data = gauges
         if not gauges:
             return
@@ -58,6 +65,10 @@ class GaugePlot:
         self._select()
 
     def _select(self) -> None:
+        with self._lock:
+            self._select_locked()
+
+    def _select_locked(self) -> None:
         rec = self.data.get(self.gauge.value)
         if rec is None:
             return
@@ -73,6 +84,10 @@ class GaugePlot:
         self._draw()
 
     def _draw(self) -> None:
+        with self._lock:
+            self._draw_locked()
+
+    def _draw_locked(self) -> None:
         rec = self.data.get(self.gauge.value)
         if rec is None or self.quantity.value not in rec:
             return
