@@ -45,7 +45,11 @@ class ForwardEuler:
 
         v^{n+1} = v^n + dt a^n,  x^{n+1} = x^n + dt (v^{n+1} + dv_xsph),
         rho^{n+1} = rho^n + dt drho^n,  e^{n+1} = e^n + dt de^n.
-    One rate evaluation per step."""
+    One rate evaluation per step. The density and velocity are both advanced with rates of
+    step n, so acoustic modes are amplified every step (forward Euler on a wave system);
+    the paper pairs this scheme with pressure smoothing (theta_p = 0.2), which damps them.
+    Measured on dam-break-2d (dx = 0.04): without smoothing particles cross the wall at
+    t = 0.06 s (CFL 0.25), 0.27 s (CFL 0.1); with theta_p = 0.2 the run is stable to 0.8 s."""
 
     name = "euler"
     evaluations = 1
