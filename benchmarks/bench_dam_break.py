@@ -44,9 +44,16 @@ The stock example builds its particles with the module constants of dx = 0.03
 (h = 0.039 m, m = 0.9 kg whatever ``--dx``), so ``--pysph-fixed`` (default on) also runs a
 variant that only resets ``h = 1.3 dx`` and ``m = 1000 dx^2`` on the particle arrays.
 
+A run that goes unstable (``SimulationError``) or passes ``--time-budget`` seconds of time
+stepping is recorded with the steps it did (its status says which); particle-steps/s is
+then over those steps. ``--repeat N`` repeats every warm run (the ratio table gives best
+and median); the parent also records a sha1 of ``sphkit/**/*.py`` per run, since others
+may edit the package while the benchmark runs.
+
 Results: ``--results DIR`` (default ``benchmarks/results``) gets ``dam_break_2d.json``
 (everything), ``dam_break_2d.csv`` (one row per run) and ``dam_break_2d.md`` (tables);
-``--profile`` adds a cProfile of one warm run (``dam_break_2d_profile.txt``).
+``--profile`` adds a cProfile (sorted by tottime) of one warm run per ``--profile-threads``
+(``dam_break_2d_profile_<N>t.txt``) and its split by where the time goes.
 """
 from __future__ import annotations
 
@@ -309,34 +316,38 @@ def fmt(v, spec):
 
 
 def sphkit_runs(args, work: Path, records: list, dx: float) -> None:
-    if True:
-        for integ in args.integrators:
-            for nt in args.threads:
-                tag = f"sphkit-dx{dx}-{integ}-{nt}t"
-                cache = work / "cache" / tag
-                shutil.rmtree(cache, ignore_errors=True)
-                cache.mkdir(parents=True)
-                env = fresh_env(SPHKIT_CACHE_DIR=cache, NUMBA_CACHE_DIR=cache / "numba",
-                                NUMBA_NUM_THREADS=nt, OMP_NUM_THREADS=nt)
-                for phase, t_end in (("cold", args.cold_t_end), ("warm", args.t_end)):
-                    cmd = [sys.executable, __file__, "--worker", "sphkit", "--dx", str(dx),
-                           "--integrator", integ, "--t-end", repr(t_end),
-                           "--time-budget", repr(args.time_budget),
-                           "--out", str(work / "runs" / f"{tag}-{phase}")]
-                    rec = run_child(cmd, env, work / "logs" / f"{tag}-{phase}.log", args.timeout)
-                    rec.update(code="sphkit", dx=dx, integrator=integ, threads=nt, phase=phase,
-                               t_end=t_end, command=shlex.join(cmd),
-                               env={"NUMBA_NUM_THREADS": nt, "OMP_NUM_THREADS": nt,
-                                    "SPHKIT_CACHE_DIR": str(cache),
-                                    "NUMBA_CACHE_DIR": str(cache / "numba")})
-                    records.append(rec)
-                    shutil.rmtree(work / "runs" / f"{tag}-{phase}", ignore_errors=True)
-                    print(f"{tag:32s} {phase}: " + (rec.get("error", "").splitlines()[-1:] or [
-                        f"{rec['status']}, steps {rec['steps']}, wall {rec['wall_s']:.1f} s, "
-                        f"{rec['particle_steps_per_s']:.3g} p-steps/s, first step after "
-                        f"{rec['time_to_first_step_s']:.1f} s, {rec['max_rss_mib']:.0f} MiB, "
-                        f"load {rec['load_before'][0]:.2f}->{rec['load_after'][0]:.2f}"])[0],
-                          flush=True)
+    for integ in args.integrators:
+        for nt in args.threads:
+            tag = f"sphkit-dx{dx}-{integ}-{nt}t"
+            cache = work / "cache" / tag
+            shutil.rmtree(cache, ignore_errors=True)
+            cache.mkdir(parents=True)
+            env = fresh_env(SPHKIT_CACHE_DIR=cache, NUMBA_CACHE_DIR=cache / "numba",
+                            NUMBA_NUM_THREADS=nt, OMP_NUM_THREADS=nt)
+            phases = [("cold", args.cold_t_end)] if args.cold else []
+            phases += [("warm", args.t_end)] * args.repeat
+            for phase, t_end in phases:
+                cmd = [sys.executable, __file__, "--worker", "sphkit", "--dx", str(dx),
+                       "--integrator", integ, "--t-end", repr(t_end),
+                       "--time-budget", repr(args.time_budget),
+                       "--out", str(work / "runs" / f"{tag}-{phase}")]
+                rec = run_child(cmd, env, work / "logs" / f"{tag}-{phase}.log", args.timeout)
+                rec.update(code="sphkit", dx=dx, integrator=integ, threads=nt, phase=phase,
+                           repeat=sum(1 for q in records if q["code"] == "sphkit" and
+                                      q["phase"] == phase and q["dx"] == dx and
+                                      q["integrator"] == integ and q["threads"] == nt),
+                           t_end=t_end, command=shlex.join(cmd),
+                           env={"NUMBA_NUM_THREADS": nt, "OMP_NUM_THREADS": nt,
+                                "SPHKIT_CACHE_DIR": str(cache),
+                                "NUMBA_CACHE_DIR": str(cache / "numba")})
+                records.append(rec)
+                shutil.rmtree(work / "runs" / f"{tag}-{phase}", ignore_errors=True)
+                print(f"{tag:32s} {phase}: " + (rec.get("error", "").splitlines()[-1:] or [
+                    f"{rec['status']}, steps {rec['steps']}, wall {rec['wall_s']:.1f} s, "
+                    f"{rec['particle_steps_per_s']:.3g} p-steps/s, first step after "
+                    f"{rec['time_to_first_step_s']:.1f} s, {rec['max_rss_mib']:.0f} MiB, "
+                    f"load {rec['load_before'][0]:.2f}->{rec['load_after'][0]:.2f}"])[0],
+                      flush=True)
 
 
 def pysph_runs(args, work: Path, records: list, dx: float) -> None:
@@ -349,13 +360,15 @@ def pysph_runs(args, work: Path, records: list, dx: float) -> None:
              ("openmp", True, 2, {}, ["stock"], args.pysph_omp_max_steps),
              ("openmp-passive", True, 2, {"OMP_WAIT_POLICY": "PASSIVE"}, ["stock"] + fixed, 0)]
     for mode, openmp, nt, extra, variants, max_steps in modes:
+        if mode not in args.pysph_modes:
+            continue
         home = work / "pysph-home" / ("serial" if not openmp else "openmp")
         env = fresh_env(HOME=home, OMP_NUM_THREADS=nt, **extra)
         plan = []
         if not home.exists():            # the first run of a compiled module: cold
             home.mkdir(parents=True)
             plan = [("cold", "stock", dx, args.cold_t_end)]
-        plan += [("warm", v, dx, args.t_end) for v in variants]
+        plan += [("warm", v, dx, args.t_end) for _ in range(args.repeat) for v in variants]
         for phase, variant, dx, t_end in plan:
             tag = f"pysph-dx{dx}-{variant}-{mode}"
             out = work / "runs" / f"{tag}-{phase}"
@@ -366,6 +379,9 @@ def pysph_runs(args, work: Path, records: list, dx: float) -> None:
             cmd += ["--max-steps", str(max_steps)] if max_steps and phase == "warm" else []
             rec = run_child(cmd, env, work / "logs" / f"{tag}-{phase}.log", args.timeout)
             rec.update(code="pysph", dx=dx, integrator="PEC", variant=variant, threads=nt,
+                       repeat=sum(1 for q in records if q["code"] == "pysph" and
+                                  q["phase"] == phase and q["dx"] == dx and
+                                  q.get("variant") == variant and q.get("mode") == mode),
                        mode=mode, phase=phase, t_end=t_end, command=shlex.join(cmd),
                        env={"OMP_NUM_THREADS": nt, "HOME": str(home), **extra})
             records.append(rec)
@@ -556,19 +572,36 @@ def markdown(meta: dict, records: list, profs: list) -> str:
                      f"(setup {r['setup_s']:.1f}) | {r['max_rss_mib']:.0f} | {_load(r)} |")
         L += ["", "### sphkit / PySPH particle-steps/s", "",
               "sphkit with 1 numba thread against PySPH serial, with 2 threads against PySPH "
-              "`--openmp` (OMP_NUM_THREADS=2).", "",
-              "| dx [m] | PySPH variant | PySPH mode | PySPH particle-steps/s | sphkit euler / PySPH "
-              "| sphkit symplectic / PySPH |", "|---|---|---|---|---|---|"]
-        pss = {(r["dx"], r["integrator"], r["threads"]): r.get("particle_steps_per_s") for r in warm}
+              "`--openmp` (OMP_NUM_THREADS=2). With repeats: ratio of the best runs (ratio of "
+              "the medians in brackets); n = runs of sphkit / PySPH.", "",
+              "| dx [m] | PySPH variant | PySPH mode | PySPH particle-steps/s (best) "
+              "| sphkit euler / PySPH | sphkit symplectic / PySPH | ratio per CPU-s, euler "
+              "| ratio per CPU-s, symplectic |", "|---|---|---|---|---|---|---|---|"]
+        import statistics
+
+        def pool(recs, field):
+            v = [q[field] for q in recs if "error" not in q and field in q]
+            return (max(v), statistics.median(v), len(v)) if v else None
+        seen = set()
         for r in py:
-            if r["phase"] != "warm" or "error" in r:
+            k = (r["dx"], r["variant"], r["mode"])
+            if r["phase"] != "warm" or k in seen:
                 continue
-            vals = []
+            seen.add(k)
+            same = [q for q in py if q["phase"] == "warm" and (q["dx"], q["variant"], q["mode"]) == k]
+            ref, ref_cpu = pool(same, "particle_steps_per_s"), pool(same, "particle_steps_per_cpu_s")
+            if ref is None:
+                continue
+            vals, cpu_vals = [], []
             for integ in ("euler", "symplectic"):
-                s = pss.get((r["dx"], integ, r["threads"]))
-                vals.append("-" if s is None else f"{s / r['particle_steps_per_s']:.2f}")
-            L.append(f"| {r['dx']} | {r['variant']} | {r['mode']} | "
-                     f"{r['particle_steps_per_s']:.3g} | " + " | ".join(vals) + " |")
+                mine = [q for q in warm if (q["dx"], q["integrator"], q["threads"]) ==
+                        (r["dx"], integ, r["threads"])]
+                s, c = pool(mine, "particle_steps_per_s"), pool(mine, "particle_steps_per_cpu_s")
+                vals.append("-" if s is None else f"{s[0] / ref[0]:.2f} ({s[1] / ref[1]:.2f}; "
+                            f"n = {s[2]}/{ref[2]})")
+                cpu_vals.append("-" if c is None else f"{c[0] / ref_cpu[0]:.2f}")
+            L.append(f"| {r['dx']} | {r['variant']} | {r['mode']} | {ref[0]:.3g} | "
+                     + " | ".join(vals + cpu_vals) + " |")
     for prof in profs:
         if "groups" not in prof:
             L += ["", f"Profile failed: {prof.get('error', '?')}"]
@@ -596,6 +629,11 @@ def main() -> None:
                    help="skip the PySPH runs with h and m set for the actual dx")
     p.add_argument("--pysph-omp-max-steps", type=int, default=400,
                    help="step cap of the PySPH --openmp runs with the default wait policy (0: none)")
+    p.add_argument("--pysph-modes", nargs="+", default=["serial", "openmp", "openmp-passive"],
+                   choices=["serial", "openmp", "openmp-passive"])
+    p.add_argument("--repeat", type=int, default=1, help="warm runs per case (tables: each run; "
+                   "ratios: best and median over the repeats)")
+    p.add_argument("--no-cold", dest="cold", action="store_false", help="skip the cold runs")
     p.add_argument("--profile", action="store_true", help="also cProfile one warm sphkit run")
     p.add_argument("--profile-dx", type=float, default=0.02)
     p.add_argument("--profile-integrator", default="symplectic")
