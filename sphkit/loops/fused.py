@@ -176,9 +176,11 @@ def _map_source(k, stage: MapStage, imp, param_index, dim):
                 rows += ["    " + x for x in _store(f, "i", f"t[{m}]" if many else "t", dim, sign)]
         rows += ["", ""]
         for ph in item.phases:
-            calls += [f"    for i in prange(ranges[{ph}, 0], ranges[{ph}, 1]):",
+            calls += [f"    for i in range(ranges[{ph}, 0], ranges[{ph}, 1]):",
                       f"        item_{k}_{n}(i, F, R, PP)"]
-    return rows + [f"@njit(parallel=True, cache=True)", f"def stage_{k}(F, R, PP, ranges):"] + calls
+    # Per-particle stages are a few ns per particle: run serially, since waking a second
+    # thread costs more than it saves (measured: 2-8x slower on 2 threads; RESULTS.md).
+    return rows + [f"@njit(cache=True)", f"def stage_{k}(F, R, PP, ranges):"] + calls
 
 
 def param_slots(stages) -> list:
