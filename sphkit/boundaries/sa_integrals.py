@@ -40,7 +40,8 @@ With q = r/h, W = sigma_d/h^d f(q), and the closed-form piecewise polynomials
     I_k(rho) = int_rho^S f(q) q^k dq,     J_k(rho) = int_rho^S f'(q) q^k dq,   k = 0..3,
 
 (S = support / h; derived here exactly in rational arithmetic from the kernels' piecewise
-polynomials, evaluated per piece in Horner form about the piece midpoint), the radial
+polynomials, evaluated per piece in Horner form about the piece midpoint, about S on the
+last piece), the radial
 integrals along a ray from r1 to r2 are, per unit angle (2D) or solid angle (3D):
 
     2D: W r dr -> s2 dI1,   dW/dr r dr -> s2/h dJ1,   (1/r)dW/dr r dr -> s2/h^2 dJ0,
@@ -58,12 +59,25 @@ elements (their end directions, foot directions, knot directions). 3D: over the 
 angle theta about the particle's foot point (split at the vertex directions, the edge foot
 directions and where the edge lines meet the knot circles and the cut-off circle), then over
 the polar angle phi from -n (split at the knot angles). On each piece the integrand is
-analytic; near the poles of 1/cos the pieces are graded geometrically, so ``order``-point
-Gauss-Legendre converges exponentially: order 8 gives ~1e-12 relative accuracy in 2D and
-3D, order 4 ~1e-6 (see the tests and the report in ``tests/test_sa_integrals.py``). In 3D
-the boundaries of *other* elements' shadows on a face are not split points; they coincide
-with the face's edges in the usual corners, otherwise the accuracy there drops to that of an
-in/out test on the nodes.
+analytic; near the poles of 1/cos the pieces are graded geometrically (each at most half as
+long as its distance to the pole), so ``order``-point Gauss-Legendre converges exponentially.
+
+Where no other element is crossed (always, for a triangle that no other element can reach
+within its cone x0-triangle, e.g. flat walls and concave corners), the 3D integrand separates
+in (theta, phi): the eight polar-angle integrals are tabulated once per call on graded pieces
+(Gauss totals, Chebyshev antiderivatives of degree 16 for partial values, ~1e-15), azimuth
+intervals fully inside the cut-off circle are integrated exactly, and only the azimuths where
+an edge of the triangle lies inside the support need ``order``-point quadrature. Where other
+elements are crossed, every polar node traces its ray through them; the polar range is then
+also split where the fan of rays meets their edges and where their crossing distances meet
+the knots, and the azimuth range where the fan passes their vertices or becomes tangent to
+those knot circles.
+
+Max abs error over random cases (units 1, 1/h, 1/h^2, 1 for Omega, G, L, M; references: order
+16 and the brute-force quadratures of the tests): single elements and concave corners, order
+4 ~5e-7 (2D) / ~4e-8 (3D), order 6 ~2e-9 / ~4e-11, order 8 ~1e-12 / ~5e-14 (default);
+convex 3D box corners (rays cut by exits), order 8 ~4e-9 cubic, ~2e-10 Wendland C2, ~2e-12
+quintic.
 
 API
 ---
@@ -113,12 +127,12 @@ __all__ = [
 # ---------------------------------------------------------------------------------------
 # Exact piecewise polynomials of the kernels' shape functions f(q) (2D/3D forms)
 # ---------------------------------------------------------------------------------------
-F = Fraction
+_F = Fraction
 
 
 def _padd(a, b):
     n = max(len(a), len(b))
-    return [(a[i] if i < len(a) else F(0)) + (b[i] if i < len(b) else F(0)) for i in range(n)]
+    return [(a[i] if i < len(a) else _F(0)) + (b[i] if i < len(b) else _F(0)) for i in range(n)]
 
 
 def _pscale(c, a):
@@ -126,7 +140,7 @@ def _pscale(c, a):
 
 
 def _pmul(a, b):
-    out = [F(0)] * (len(a) + len(b) - 1)
+    out = [_F(0)] * (len(a) + len(b) - 1)
     for i, x in enumerate(a):
         for j, y in enumerate(b):
             out[i + j] += x * y
@@ -134,23 +148,23 @@ def _pmul(a, b):
 
 
 def _ppow(a, n):
-    out = [F(1)]
+    out = [_F(1)]
     for _ in range(n):
         out = _pmul(out, a)
     return out
 
 
 def _pderiv(a):
-    return [i * a[i] for i in range(1, len(a))] or [F(0)]
+    return [i * a[i] for i in range(1, len(a))] or [_F(0)]
 
 
 def _pint(a):
     """Antiderivative vanishing at 0."""
-    return [F(0)] + [a[i] / (i + 1) for i in range(len(a))]
+    return [_F(0)] + [a[i] / (i + 1) for i in range(len(a))]
 
 
 def _peval(a, x):
-    acc = F(0)
+    acc = _F(0)
     for c in reversed(a):
         acc = acc * x + c
     return acc
@@ -158,7 +172,7 @@ def _peval(a, x):
 
 def _pshift(a, m):
     """Coefficients of p(m + x) in powers of x."""
-    out = [F(0)] * len(a)
+    out = [_F(0)] * len(a)
     for i, c in enumerate(a):
         # c (m + x)^i
         for j in range(i + 1):
@@ -167,7 +181,7 @@ def _pshift(a, m):
 
 
 def _lin(c0, c1):  # c0 + c1 q
-    return [F(c0), F(c1)]
+    return [_F(c0), _F(c1)]
 
 
 def _kernel_pieces():
@@ -177,23 +191,23 @@ def _kernel_pieces():
     a1 = _ppow(_lin(1, -1), 5)
     return {
         "cubic": (
-            [F(0), F(1), F(2)],
+            [_F(0), _F(1), _F(2)],
             [
-                [F(1), F(0), F(-3, 2), F(3, 4)],
-                _pscale(F(1, 4), _ppow(_lin(2, -1), 3)),
+                [_F(1), _F(0), _F(-3, 2), _F(3, 4)],
+                _pscale(_F(1, 4), _ppow(_lin(2, -1), 3)),
             ],
         ),
         "quintic": (
-            [F(0), F(1), F(2), F(3)],
+            [_F(0), _F(1), _F(2), _F(3)],
             [
-                _padd(_padd(a3, _pscale(F(-6), a2)), _pscale(F(15), a1)),
-                _padd(a3, _pscale(F(-6), a2)),
+                _padd(_padd(a3, _pscale(_F(-6), a2)), _pscale(_F(15), a1)),
+                _padd(a3, _pscale(_F(-6), a2)),
                 a3,
             ],
         ),
         "wendland-c2": (
-            [F(0), F(2)],
-            [_pmul(_ppow(_lin(1, F(-1, 2)), 4), _lin(1, 2))],
+            [_F(0), _F(2)],
+            [_pmul(_ppow(_lin(1, _F(-1, 2)), 4), _lin(1, 2))],
         ),
     }
 
@@ -212,7 +226,8 @@ ROW_3D = ("omega", "gx", "gy", "gz", "lap", "lap_n", "mxx", "mxy", "mxz", "myy",
 def _build_tables():
     """Exact primitives -> float tables.
 
-    _COEF[kid, p, j, i]: coefficient of x**i, x = rho - _MID[kid, j], of primitive p on piece j;
+    _COEF[kid, p, j, i]: coefficient of x**i, x = rho - _MID[kid, j], of primitive p on piece j
+    (_MID: piece midpoint, support S on the last piece);
     p = 0..3 -> I_p, p = 4..7 -> J_(p-4).
     """
     coef = np.zeros((_NK, 8, _MAXPIECE, _NC))
@@ -229,16 +244,19 @@ def _build_tables():
         for p in range(8):
             k = p % 4
             base = polys if p < 4 else dpolys
-            qk = [F(0)] * k + [F(1)]
+            qk = [_F(0)] * k + [_F(1)]
             antis = [_pint(_pmul(base[j], qk)) for j in range(npc)]
             full = [_peval(antis[j], kn[j + 1]) - _peval(antis[j], kn[j]) for j in range(npc)]
             for j in range(npc):
-                tail = sum(full[j + 1:], F(0))
+                tail = sum(full[j + 1:], _F(0))
                 # I(rho) = A_j(b_j) - A_j(rho) + tail
-                poly = _pscale(F(-1), antis[j])
+                poly = _pscale(_F(-1), antis[j])
                 poly[0] += _peval(antis[j], kn[j + 1]) + tail
                 exact[(name, p, j)] = poly
-                m = (kn[j] + kn[j + 1]) / 2
+                # expansion point: the piece midpoint, or the support for the last piece
+                # (where every primitive vanishes to high order: exact zero coefficients,
+                # hence small values near S keep their sign and relative accuracy)
+                m = kn[j + 1] if j == npc - 1 else (kn[j] + kn[j + 1]) / 2
                 mid[kid, j] = float(m)
                 sh = _pshift(poly, m)
                 if len(sh) > _NC:
@@ -248,6 +266,7 @@ def _build_tables():
     return coef, mid, knots, npiece, exact
 
 
+# _EXACT[(name, p, piece)]: the primitives as exact rational polynomials in rho (reference)
 _COEF, _MID, _KNOTS, _NPIECE, _EXACT = _build_tables()
 _SUPPORT = np.array([_KNOTS[k, _NPIECE[k]] for k in range(_NK)])
 _SIGMA2 = np.array([kernel_from_name(n).sigma(2) for n in _NAMES])
@@ -267,8 +286,11 @@ _HALF_PI = 0.5 * math.pi
 _INF = math.inf
 _ZTINY = 1e-12  # zeta/h below this is treated as 0 (error ~1e-12)
 _TIE = 1e-10  # crossings within _TIE*h of each other do not hide each other
-_GRADE = 1.0  # graded pieces are at most _GRADE times as long as their distance to the pole
-_MAXPCS = 128  # graded pieces per interval (never more than ~100 are needed)
+_GRADE = 0.5  # graded pieces are at most _GRADE times as long as their distance to the pole
+_NCH = 16  # degree of the Chebyshev tables of the polar integrals (3D fast path)
+_CHX = np.cos(np.pi * (np.arange(_NCH) + 0.5) / _NCH)
+_CHC = np.cos(np.pi * np.outer(np.arange(_NCH) + 0.5, np.arange(_NCH)) / _NCH)
+_MAXPCS = 256  # cap on graded pieces per interval (~10 typical, <= ~170 when degenerate)
 
 
 def kernel_id(kernel) -> int:
@@ -375,12 +397,13 @@ def _isort(buf, n):
 
 @numba.njit(cache=True)
 def _grade_left(a, b, s, pc, cnt):
-    """Pieces of [a, b] graded toward a pole at a - s (lengths double away from it)."""
-    s = max(s, 1e-14 * (b - a))
+    """Pieces of [a, b] graded toward a pole at a - s (each piece at most _GRADE times as
+    long as its distance to the pole). Always covers [a, b]."""
+    s = max(s, 1e-14 * (b - a), 1e-15 * max(abs(a), abs(b)))
     x = a
-    while x < b and cnt < _MAXPCS:
+    while x < b:
         y = x + _GRADE * ((x - a) + s)
-        if y > b:
+        if y > b or y <= x or cnt == _MAXPCS - 1:
             y = b
         pc[cnt, 0] = x
         pc[cnt, 1] = y
@@ -391,12 +414,12 @@ def _grade_left(a, b, s, pc, cnt):
 
 @numba.njit(cache=True)
 def _grade_right(a, b, s, pc, cnt):
-    """Pieces of [a, b] graded toward a pole at b + s."""
-    s = max(s, 1e-14 * (b - a))
+    """Pieces of [a, b] graded toward a pole at b + s (stored in decreasing order)."""
+    s = max(s, 1e-14 * (b - a), 1e-15 * max(abs(a), abs(b)))
     y = b
-    while y > a and cnt < _MAXPCS:
+    while y > a:
         x = y - _GRADE * ((b - y) + s)
-        if x < a:
+        if x < a or x >= y or cnt == _MAXPCS - 1:
             x = a
         pc[cnt, 0] = x
         pc[cnt, 1] = y
@@ -807,37 +830,118 @@ def _cross3d(x0x, x0y, x0z, dx, dy, dz, T, N, f, R):
 
 
 @numba.njit(cache=True)
-def _relevant_3d(x0x, x0y, x0z, h, T, N, elems, e, zeta, exits, R, rel):
+def _side_plane(x0x, x0y, x0z, T, e, i):
+    """Unit normal of the plane through x0 and edge i -> i+1 of triangle e, pointing to the
+    side of the third vertex; ok = False if degenerate."""
+    j = (i + 1) % 3
+    k = (i + 2) % 3
+    ax = T[e, i, 0] - x0x
+    ay = T[e, i, 1] - x0y
+    az = T[e, i, 2] - x0z
+    bx = T[e, j, 0] - x0x
+    by = T[e, j, 1] - x0y
+    bz = T[e, j, 2] - x0z
+    cx = ay * bz - az * by
+    cy = az * bx - ax * bz
+    cz = ax * by - ay * bx
+    o = cx * (T[e, k, 0] - x0x) + cy * (T[e, k, 1] - x0y) + cz * (T[e, k, 2] - x0z)
+    ln = math.sqrt(cx * cx + cy * cy + cz * cz)
+    if o == 0.0 or ln == 0.0:
+        return 0.0, 0.0, 0.0, False
+    sg = 1.0 if o > 0.0 else -1.0
+    return sg * cx / ln, sg * cy / ln, sg * cz / ln, True
+
+
+@numba.njit(cache=True)
+def _sat_separated(pts, tol):
+    """Separating-axis test between the tetrahedron pts[0:4] and the triangle pts[4:7]
+    (rows are points): True if some axis separates them by more than tol (touching along a
+    shared vertex or edge counts as separated)."""
+    for ax_i in range(23):
+        if ax_i < 5:
+            # face normals: tetrahedron faces (1,2,3), (0,1,2), (0,1,3), (0,2,3); triangle
+            if ax_i == 0:
+                i0, i1, i2 = 1, 2, 3
+            elif ax_i == 1:
+                i0, i1, i2 = 0, 1, 2
+            elif ax_i == 2:
+                i0, i1, i2 = 0, 1, 3
+            elif ax_i == 3:
+                i0, i1, i2 = 0, 2, 3
+            else:
+                i0, i1, i2 = 4, 5, 6
+            ux = pts[i1, 0] - pts[i0, 0]
+            uy = pts[i1, 1] - pts[i0, 1]
+            uz = pts[i1, 2] - pts[i0, 2]
+            vx = pts[i2, 0] - pts[i0, 0]
+            vy = pts[i2, 1] - pts[i0, 1]
+            vz = pts[i2, 2] - pts[i0, 2]
+        else:
+            # edge x edge: 6 tetrahedron edges times 3 triangle edges
+            q = ax_i - 5
+            te = q // 3
+            fe = q % 3
+            if te == 0:
+                i0, i1 = 0, 1
+            elif te == 1:
+                i0, i1 = 0, 2
+            elif te == 2:
+                i0, i1 = 0, 3
+            elif te == 3:
+                i0, i1 = 1, 2
+            elif te == 4:
+                i0, i1 = 1, 3
+            else:
+                i0, i1 = 2, 3
+            j0 = 4 + fe
+            j1 = 4 + (fe + 1) % 3
+            ux = pts[i1, 0] - pts[i0, 0]
+            uy = pts[i1, 1] - pts[i0, 1]
+            uz = pts[i1, 2] - pts[i0, 2]
+            vx = pts[j1, 0] - pts[j0, 0]
+            vy = pts[j1, 1] - pts[j0, 1]
+            vz = pts[j1, 2] - pts[j0, 2]
+        ax = uy * vz - uz * vy
+        ay = uz * vx - ux * vz
+        az = ux * vy - uy * vx
+        ln = math.sqrt(ax * ax + ay * ay + az * az)
+        if ln == 0.0:
+            continue
+        ax /= ln
+        ay /= ln
+        az /= ln
+        tmin = _INF
+        tmax = -_INF
+        for i in range(4):
+            v = pts[i, 0] * ax + pts[i, 1] * ay + pts[i, 2] * az
+            tmin = min(tmin, v)
+            tmax = max(tmax, v)
+        fmin = _INF
+        fmax = -_INF
+        for i in range(4, 7):
+            v = pts[i, 0] * ax + pts[i, 1] * ay + pts[i, 2] * az
+            fmin = min(fmin, v)
+            fmax = max(fmax, v)
+        if fmax <= tmin + tol or tmax <= fmin + tol:
+            return True
+    return False
+
+
+@numba.njit(cache=True)
+def _relevant_3d(x0x, x0y, x0z, h, T, N, elems, e, zeta, exits, R, rel, pts):
     """3D analogue of _relevant_2d: the cone x0-e is bounded by the three planes through x0
-    and the edges of e."""
+    and the edges of e. Elements that survive those cheap tests are checked for overlap
+    with the tetrahedron x0-e (crossings before e) or, with exits and vertices behind e's
+    plane, with the cone truncated at distance R (separating axes). pts: (7, 3) scratch."""
     nx = N[e, 0]
     ny = N[e, 1]
     nz = N[e, 2]
     tol = _TIE * h
     # side planes s_i = (V_i - x0) x (V_j - x0), oriented toward the third vertex
-    s = np.empty((3, 3))  # small, per call
-    sides = zeta > 0.0
-    for i in range(3):
-        j = (i + 1) % 3
-        kk = (i + 2) % 3
-        ax = T[e, i, 0] - x0x
-        ay = T[e, i, 1] - x0y
-        az = T[e, i, 2] - x0z
-        bx = T[e, j, 0] - x0x
-        by = T[e, j, 1] - x0y
-        bz = T[e, j, 2] - x0z
-        cx = ay * bz - az * by
-        cy = az * bx - ax * bz
-        cz = ax * by - ay * bx
-        o = cx * (T[e, kk, 0] - x0x) + cy * (T[e, kk, 1] - x0y) + cz * (T[e, kk, 2] - x0z)
-        ln = math.sqrt(cx * cx + cy * cy + cz * cz)
-        if o == 0.0 or ln == 0.0:
-            sides = False
-            ln = 1.0
-        sg = 1.0 if o > 0.0 else -1.0
-        s[i, 0] = sg * cx / ln
-        s[i, 1] = sg * cy / ln
-        s[i, 2] = sg * cz / ln
+    s0x, s0y, s0z, ok0 = _side_plane(x0x, x0y, x0z, T, e, 0)
+    s1x, s1y, s1z, ok1 = _side_plane(x0x, x0y, x0z, T, e, 1)
+    s2x, s2y, s2z, ok2 = _side_plane(x0x, x0y, x0z, T, e, 2)
+    sides = zeta > 0.0 and ok0 and ok1 and ok2
     nrel = 0
     for q in range(elems.shape[0]):
         f = elems[q]
@@ -849,6 +953,7 @@ def _relevant_3d(x0x, x0y, x0z, h, T, N, elems, e, zeta, exits, R, rel):
             continue
         above = True
         behind = True
+        front = True
         for v in range(3):
             z = zeta + ((T[f, v, 0] - x0x) * nx + (T[f, v, 1] - x0y) * ny
                         + (T[f, v, 2] - x0z) * nz)
@@ -856,15 +961,23 @@ def _relevant_3d(x0x, x0y, x0z, h, T, N, elems, e, zeta, exits, R, rel):
                 above = False
             if z > tol:
                 behind = False
+            if z < -tol:
+                front = False
         if above or ((not exits) and behind):
             continue
         out = False
         if sides:
             for i in range(3):
+                if i == 0:
+                    sx, sy, sz = s0x, s0y, s0z
+                elif i == 1:
+                    sx, sy, sz = s1x, s1y, s1z
+                else:
+                    sx, sy, sz = s2x, s2y, s2z
                 allout = True
                 for v in range(3):
-                    d = ((T[f, v, 0] - x0x) * s[i, 0] + (T[f, v, 1] - x0y) * s[i, 1]
-                         + (T[f, v, 2] - x0z) * s[i, 2])
+                    d = ((T[f, v, 0] - x0x) * sx + (T[f, v, 1] - x0y) * sy
+                         + (T[f, v, 2] - x0z) * sz)
                     if d > tol:
                         allout = False
                         break
@@ -873,6 +986,22 @@ def _relevant_3d(x0x, x0y, x0z, h, T, N, elems, e, zeta, exits, R, rel):
                     break
         if out:
             continue
+        if sides:
+            # tetrahedron x0 + t (V_i - x0), t = 1 (up to e) or R/zeta (the cone within R)
+            t = 1.0 if (front or not exits) else R / zeta
+            if t <= 1e6:
+                pts[0, 0] = 0.0
+                pts[0, 1] = 0.0
+                pts[0, 2] = 0.0
+                for i in range(3):
+                    pts[1 + i, 0] = t * (T[e, i, 0] - x0x)
+                    pts[1 + i, 1] = t * (T[e, i, 1] - x0y)
+                    pts[1 + i, 2] = t * (T[e, i, 2] - x0z)
+                    pts[4 + i, 0] = T[f, i, 0] - x0x
+                    pts[4 + i, 1] = T[f, i, 1] - x0y
+                    pts[4 + i, 2] = T[f, i, 2] - x0z
+                if _sat_separated(pts, tol):
+                    continue
         rel[nrel] = f
         nrel += 1
     return nrel
@@ -924,63 +1053,241 @@ def _clip_ray(cx, cy, m0x, m0y, a0, m1x, m1y, a1, m2x, m2y, a2):
 
 
 @numba.njit(cache=True)
-def _inner8(kid, h, zeta, a, b, order, pci):
-    """int_a^b over the polar angle phi (from -n) of the 8 separable radial-angular factors
-    (I2 s, J2 s^2, J2 s c, J1 s, J1 s c^2, J3 s^3, J3 s^2 c, J3 s c^2), s = sin phi, c = cos
-    phi, primitives at zeta/(h cos phi); [a, b] must lie within one knot interval."""
-    A0 = 0.0
-    A1 = 0.0
-    A2 = 0.0
-    A3 = 0.0
-    A4 = 0.0
-    A5 = 0.0
-    A6 = 0.0
-    A7 = 0.0
-    if b > a:
-        sb = (_HALF_PI - b) if zeta > 0.0 else _INF
-        npi = _grade(a, b, _INF, sb, pci)
-        for ip in range(npi):
-            hh = 0.5 * (pci[ip, 1] - pci[ip, 0])
-            cc = 0.5 * (pci[ip, 1] + pci[ip, 0])
-            for iq in range(order):
-                ph = cc + hh * _GX[order, iq]
-                ws = hh * _GW[order, iq]
-                sf = math.sin(ph)
-                cf = math.cos(ph)
-                i2, j1, j2, j3 = sa_prims_3d(kid, zeta / cf / h)
-                ws *= sf
-                A0 += ws * i2
-                A3 += ws * j1
-                t = ws * sf
-                A1 += t * j2
-                A5 += t * sf * j3
-                A6 += t * cf * j3
-                t = ws * cf
-                A2 += t * j2
-                A4 += t * cf * j1
-                A7 += t * cf * j3
-    return A0, A1, A2, A3, A4, A5, A6, A7
+def _g8(kid, h, zeta, ph):
+    """The 8 separable radial-angular factors at polar angle ph (from -n): I2 s, J2 s^2,
+    J2 s c, J1 s, J1 s c^2, J3 s^3, J3 s^2 c, J3 s c^2 with s = sin ph, c = cos ph and the
+    primitives at zeta / (h c)."""
+    sf = math.sin(ph)
+    cf = math.cos(ph)
+    i2, j1, j2, j3 = sa_prims_3d(kid, zeta / cf / h)
+    s2 = sf * sf
+    sc = sf * cf
+    return (i2 * sf, j2 * s2, j2 * sc, j1 * sf, j1 * sc * cf, j3 * s2 * sf, j3 * s2 * cf,
+            j3 * sc * cf)
 
 
 @numba.njit(cache=True)
-def _cum_eval(kid, h, zeta, order, pci, phis, ctab, ncum, ph):
-    """Cumulative separable factors C(ph) = int_0^ph (see _inner8), from the table at the
-    knot angles phis[:ncum] plus one partial piece."""
-    if ph >= phis[ncum - 1]:
-        i = ncum - 1
-        return (ctab[i, 0], ctab[i, 1], ctab[i, 2], ctab[i, 3], ctab[i, 4], ctab[i, 5],
-                ctab[i, 6], ctab[i, 7])
-    i = 0
-    while i + 1 < ncum and phis[i + 1] <= ph:
-        i += 1
-    v = _inner8(kid, h, zeta, phis[i], ph, order, pci)
-    return (ctab[i, 0] + v[0], ctab[i, 1] + v[1], ctab[i, 2] + v[2], ctab[i, 3] + v[3],
-            ctab[i, 4] + v[4], ctab[i, 5] + v[5], ctab[i, 6] + v[6], ctab[i, 7] + v[7])
+def _cheb_pieces(kid, h, zeta, pci, cpb):
+    """Pieces of [0, phi_R] (phi_R = acos(zeta/R)): split at the knot angles, graded toward
+    the poles at +-pi/2. Writes the sorted ends to cpb[0..n] and returns n."""
+    R = _SUPPORT[kid] * h
+    phr = math.acos(zeta / R)
+    npc = _NPIECE[kid]
+    n = 0
+    cpb[0] = 0.0
+    a = 0.0
+    for j in range(1, npc + 1):
+        if j < npc:
+            kn = _KNOTS[kid, j] * h
+            if kn <= zeta:
+                continue
+            b = math.acos(zeta / kn)
+            if b <= a or b >= phr:
+                continue
+        else:
+            b = phr
+        sb = (_HALF_PI - b) if zeta > 0.0 else _INF
+        npi = _grade(a, b, a + _HALF_PI, sb, pci)
+        for ip in range(npi):
+            n += 1
+            cpb[n] = pci[ip, 1]
+        a = b
+    _isort(cpb[1:n + 1], n)
+    return n
+
+
+@numba.njit(cache=True)
+def _cheb_totals(kid, h, zeta, cpb, ncp, coff):
+    """coff[p, q] = int_0^{cpb[p]} of the 8 factors of _g8 (8-point Gauss-Legendre per
+    piece: the graded pieces make that exact to rounding)."""
+    for q in range(8):
+        coff[0, q] = 0.0
+    for p in range(ncp):
+        half = 0.5 * (cpb[p + 1] - cpb[p])
+        mid = 0.5 * (cpb[p + 1] + cpb[p])
+        t0 = t1 = t2 = t3 = t4 = t5 = t6 = t7 = 0.0
+        for k in range(8):
+            w = half * _GW[8, k]
+            g = _g8(kid, h, zeta, mid + half * _GX[8, k])
+            t0 += w * g[0]
+            t1 += w * g[1]
+            t2 += w * g[2]
+            t3 += w * g[3]
+            t4 += w * g[4]
+            t5 += w * g[5]
+            t6 += w * g[6]
+            t7 += w * g[7]
+        coff[p + 1, 0] = coff[p, 0] + t0
+        coff[p + 1, 1] = coff[p, 1] + t1
+        coff[p + 1, 2] = coff[p, 2] + t2
+        coff[p + 1, 3] = coff[p, 3] + t3
+        coff[p + 1, 4] = coff[p, 4] + t4
+        coff[p + 1, 5] = coff[p, 5] + t5
+        coff[p + 1, 6] = coff[p, 6] + t6
+        coff[p + 1, 7] = coff[p, 7] + t7
+
+
+@numba.njit(cache=True)
+def _cheb_build(kid, h, zeta, cpb, p, ccoef):
+    """Chebyshev antiderivatives (degree _NCH) of the 8 factors of _g8 on piece p:
+    int_{cpb[p]}^{phi} = half_p * sum_j ccoef[p, q, j] T_j(x), x in [-1, 1]."""
+    n = _NCH
+    a = cpb[p]
+    b = cpb[p + 1]
+    half = 0.5 * (b - a)
+    mid = 0.5 * (a + b)
+    tmp = np.zeros((8, n + 2))
+    for k in range(n):
+        g = _g8(kid, h, zeta, mid + half * _CHX[k])
+        for j in range(n):
+            c = _CHC[k, j]
+            tmp[0, j] += g[0] * c
+            tmp[1, j] += g[1] * c
+            tmp[2, j] += g[2] * c
+            tmp[3, j] += g[3] * c
+            tmp[4, j] += g[4] * c
+            tmp[5, j] += g[5] * c
+            tmp[6, j] += g[6] * c
+            tmp[7, j] += g[7] * c
+    for q in range(8):
+        for j in range(n):
+            tmp[q, j] *= 2.0 / n
+        tmp[q, 0] *= 0.5
+        # antiderivative: A_1 = c_0 - c_2/2, A_j = (c_(j-1) - c_(j+1)) / (2j); F(-1) = 0
+        ccoef[p, q, 1] = tmp[q, 0] - 0.5 * tmp[q, 2]
+        for j in range(2, n + 1):
+            ccoef[p, q, j] = (tmp[q, j - 1] - tmp[q, j + 1]) / (2.0 * j)
+        a0 = 0.0
+        sg = -1.0
+        for j in range(1, n + 1):
+            a0 -= sg * ccoef[p, q, j]
+            sg = -sg
+        ccoef[p, q, 0] = a0
+
+
+@numba.njit(cache=True)
+def _cheb_eval(kid, h, zeta, ph, cpb, ncp, ccoef, coff, built):
+    """int_0^ph of the 8 factors of _g8 (0 <= ph; constant beyond phi_R). The Chebyshev
+    table of a piece is built the first time the piece is needed."""
+    if ph >= cpb[ncp]:
+        return (coff[ncp, 0], coff[ncp, 1], coff[ncp, 2], coff[ncp, 3], coff[ncp, 4],
+                coff[ncp, 5], coff[ncp, 6], coff[ncp, 7])
+    if ph <= 0.0:
+        return (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    lo = 0
+    hi = ncp
+    while hi - lo > 1:
+        md = (lo + hi) // 2
+        if cpb[md] <= ph:
+            lo = md
+        else:
+            hi = md
+    p = lo
+    if built[p] == 0:
+        _cheb_build(kid, h, zeta, cpb, p, ccoef)
+        built[p] = 1
+    half = 0.5 * (cpb[p + 1] - cpb[p])
+    x = (ph - 0.5 * (cpb[p + 1] + cpb[p])) / half
+    x2 = 2.0 * x
+    b1_0 = b1_1 = b1_2 = b1_3 = b1_4 = b1_5 = b1_6 = b1_7 = 0.0
+    b2_0 = b2_1 = b2_2 = b2_3 = b2_4 = b2_5 = b2_6 = b2_7 = 0.0
+    for j in range(_NCH, 0, -1):
+        t = ccoef[p, 0, j] + x2 * b1_0 - b2_0
+        b2_0 = b1_0
+        b1_0 = t
+        t = ccoef[p, 1, j] + x2 * b1_1 - b2_1
+        b2_1 = b1_1
+        b1_1 = t
+        t = ccoef[p, 2, j] + x2 * b1_2 - b2_2
+        b2_2 = b1_2
+        b1_2 = t
+        t = ccoef[p, 3, j] + x2 * b1_3 - b2_3
+        b2_3 = b1_3
+        b1_3 = t
+        t = ccoef[p, 4, j] + x2 * b1_4 - b2_4
+        b2_4 = b1_4
+        b1_4 = t
+        t = ccoef[p, 5, j] + x2 * b1_5 - b2_5
+        b2_5 = b1_5
+        b1_5 = t
+        t = ccoef[p, 6, j] + x2 * b1_6 - b2_6
+        b2_6 = b1_6
+        b1_6 = t
+        t = ccoef[p, 7, j] + x2 * b1_7 - b2_7
+        b2_7 = b1_7
+        b1_7 = t
+    return (coff[p, 0] + half * (ccoef[p, 0, 0] + x * b1_0 - b2_0),
+            coff[p, 1] + half * (ccoef[p, 1, 0] + x * b1_1 - b2_1),
+            coff[p, 2] + half * (ccoef[p, 2, 0] + x * b1_2 - b2_2),
+            coff[p, 3] + half * (ccoef[p, 3, 0] + x * b1_3 - b2_3),
+            coff[p, 4] + half * (ccoef[p, 4, 0] + x * b1_4 - b2_4),
+            coff[p, 5] + half * (ccoef[p, 5, 0] + x * b1_5 - b2_5),
+            coff[p, 6] + half * (ccoef[p, 6, 0] + x * b1_6 - b2_6),
+            coff[p, 7] + half * (ccoef[p, 7, 0] + x * b1_7 - b2_7))
+
+
+@numba.njit(cache=True)
+def _inner_breaks(kid, h, zeta, ph1, ph2, ex, ey, ez, nx, ny, nz, x0x, x0y, x0z, T, N, rel,
+                  nrel, R, bpi):
+    """Sorted split points of the polar range [ph1, ph2] of the fan of rays
+    d = sin(phi) e - cos(phi) n from x0: the knot angles of this element, and for every
+    other element f the angles at which the fan meets f's edges and at which the crossing
+    distance of f's plane equals a knot radius or R."""
+    nb = 0
+    bpi[nb] = ph1
+    nb += 1
+    npc = _NPIECE[kid]
+    for j in range(1, npc):
+        kn = _KNOTS[kid, j] * h
+        if kn > zeta:
+            nb = _push(bpi, nb, math.acos(zeta / kn), ph1, ph2)
+    # normal of the fan plane
+    wx = ny * ez - nz * ey
+    wy = nz * ex - nx * ez
+    wz = nx * ey - ny * ex
+    for q in range(nrel):
+        f = rel[q]
+        for a in range(3):
+            b = (a + 1) % 3
+            sa_ = ((T[f, a, 0] - x0x) * wx + (T[f, a, 1] - x0y) * wy + (T[f, a, 2] - x0z) * wz)
+            sb_ = ((T[f, b, 0] - x0x) * wx + (T[f, b, 1] - x0y) * wy + (T[f, b, 2] - x0z) * wz)
+            if (sa_ < 0.0) == (sb_ < 0.0) and sa_ != 0.0:
+                continue
+            if sa_ == sb_:
+                continue
+            t = sa_ / (sa_ - sb_)
+            qx = T[f, a, 0] + t * (T[f, b, 0] - T[f, a, 0]) - x0x
+            qy = T[f, a, 1] + t * (T[f, b, 1] - T[f, a, 1]) - x0y
+            qz = T[f, a, 2] + t * (T[f, b, 2] - T[f, a, 2]) - x0z
+            u = qx * ex + qy * ey + qz * ez
+            v = -(qx * nx + qy * ny + qz * nz)
+            if u >= 0.0:
+                nb = _push(bpi, nb, math.atan2(u, v), ph1, ph2)
+        fnx = N[f, 0]
+        fny = N[f, 1]
+        fnz = N[f, 2]
+        zf = (x0x - T[f, 0, 0]) * fnx + (x0y - T[f, 0, 1]) * fny + (x0z - T[f, 0, 2]) * fnz
+        fa = ex * fnx + ey * fny + ez * fnz
+        fb = nx * fnx + ny * fny + nz * fnz
+        mm = math.sqrt(fa * fa + fb * fb)
+        if mm == 0.0:
+            continue
+        beta = math.atan2(fb, fa)
+        for j in range(1, npc + 1):
+            cc = -zf / (_KNOTS[kid, j] * h) / mm
+            if abs(cc) <= 1.0:
+                g = math.asin(cc)
+                for pp in (beta + g, beta + math.pi - g):
+                    nb = _push(bpi, nb, _wrap(pp), ph1, ph2)
+    bpi[nb] = ph2
+    nb += 1
+    _isort(bpi, nb)
+    return nb
 
 
 @numba.njit(cache=True)
 def _triangle_3d(x0x, x0y, x0z, h, kid, T, N, elems, k, exits, order,
-                 cr_r, cr_t, cr_i, rel, bp, pco, pci, phis, ctab):
+                 cr_r, cr_t, cr_i, rel, bp, pco, pci, cpb, coff, pts, bpi):
     e = elems[k]
     R = _SUPPORT[kid] * h
     zero = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
@@ -1068,28 +1375,42 @@ def _triangle_3d(x0x, x0y, x0z, h, kid, T, N, elems, k, exits, order,
                     g = math.acos(de / rk)
                     nb = _push(bp, nb, _wrap(pu + g), lo, hi)
                     nb = _push(bp, nb, _wrap(pu - g), lo, hi)
+    nrel = _relevant_3d(x0x, x0y, x0z, h, T, N, elems, e, zeta, exits, R, rel, pts)
+    for q in range(nrel):
+        # azimuths of the fans of rays through the vertices of the other elements
+        f = rel[q]
+        for v in range(3):
+            ux = (T[f, v, 0] - x0x) * t1x + (T[f, v, 1] - x0y) * t1y + (T[f, v, 2] - x0z) * t1z
+            uy = (T[f, v, 0] - x0x) * t2x + (T[f, v, 1] - x0y) * t2y + (T[f, v, 2] - x0z) * t2z
+            if ux != 0.0 or uy != 0.0:
+                nb = _push(bp, nb, _wrap(math.atan2(uy, ux) - thc), lo, hi)
+        # azimuths at which the fan becomes tangent to the sphere-plane circles where the
+        # crossing distance of f's plane equals a knot radius or R (see _inner_breaks)
+        fa = t1x * N[f, 0] + t1y * N[f, 1] + t1z * N[f, 2]
+        fb = t2x * N[f, 0] + t2y * N[f, 1] + t2z * N[f, 2]
+        fc = nx * N[f, 0] + ny * N[f, 1] + nz * N[f, 2]
+        zf = ((x0x - T[f, 0, 0]) * N[f, 0] + (x0y - T[f, 0, 1]) * N[f, 1]
+              + (x0z - T[f, 0, 2]) * N[f, 2])
+        rab = math.sqrt(fa * fa + fb * fb)
+        if rab > 0.0:
+            th0 = math.atan2(fb, fa)
+            for j in range(1, npc + 1):
+                cc = zf / (_KNOTS[kid, j] * h)
+                if cc * cc > fc * fc:
+                    val = math.sqrt(cc * cc - fc * fc) / rab
+                    if val <= 1.0:
+                        for sv in (-1.0, 1.0):
+                            g = math.acos(sv * val)
+                            nb = _push(bp, nb, _wrap(th0 + g - thc), lo, hi)
+                            nb = _push(bp, nb, _wrap(th0 - g - thc), lo, hi)
     _isort(bp, nb)
-    nrel = _relevant_3d(x0x, x0y, x0z, h, T, N, elems, e, zeta, exits, R, rel)
-    if nrel == 0:
-        # ---- fast path: the integrand separates in (theta, phi)
-        phR = math.acos(zeta / R)
-        ncum = 1
-        phis[0] = 0.0
-        for q in range(8):
-            ctab[0, q] = 0.0
-        for j in range(1, npc):
-            kn = _KNOTS[kid, j] * h
-            if kn > zeta:
-                pk = math.acos(zeta / kn)
-                if pk > phis[ncum - 1] and pk < phR:
-                    phis[ncum] = pk
-                    ncum += 1
-        phis[ncum] = phR
-        ncum += 1
-        for i in range(1, ncum):
-            v = _inner8(kid, h, zeta, phis[i - 1], phis[i], order, pci)
-            for q in range(8):
-                ctab[i, q] = ctab[i - 1, q] + v[q]
+    # Where no other element is crossed, the integrand separates in (theta, phi): the
+    # polar integrals are tabulated on graded pieces (totals by Gauss, partial values by
+    # piecewise Chebyshev antiderivatives built on demand; both accurate to ~1e-15).
+    ncp = _cheb_pieces(kid, h, zeta, pci, cpb)
+    _cheb_totals(kid, h, zeta, cpb, ncp, coff)
+    ccoef = np.empty((ncp, 8, _NCH + 1))
+    built = np.zeros(ncp, dtype=np.int64)
     om = 0.0
     gx = 0.0
     gy = 0.0
@@ -1138,15 +1459,14 @@ def _triangle_3d(x0x, x0y, x0z, h, kid, T, N, elems, k, exits, order,
             Eyy = icc * t1y * t1y + 2.0 * ics * t1y * t2y + iss * t2y * t2y
             Eyz = icc * t1y * t1z + ics * (t1y * t2z + t2y * t1z) + iss * t2y * t2z
             Ezz = icc * t1z * t1z + 2.0 * ics * t1z * t2z + iss * t2z * t2z
-            i = ncum - 1
-            F0 = ctab[i, 0]
-            F1 = ctab[i, 1]
-            F2 = ctab[i, 2]
-            F3 = ctab[i, 3]
-            F4 = ctab[i, 4]
-            F5 = ctab[i, 5]
-            F6 = ctab[i, 6]
-            F7 = ctab[i, 7]
+            F0 = coff[ncp, 0]
+            F1 = coff[ncp, 1]
+            F2 = coff[ncp, 2]
+            F3 = coff[ncp, 3]
+            F4 = coff[ncp, 4]
+            F5 = coff[ncp, 5]
+            F6 = coff[ncp, 6]
+            F7 = coff[ncp, 7]
             om += F0 * W
             gx += F1 * Ex - F2 * W * nx
             gy += F1 * Ey - F2 * W * ny
@@ -1193,20 +1513,26 @@ def _triangle_3d(x0x, x0y, x0z, h, kid, T, N, elems, k, exits, order,
                 wth = half * _GW[order, iqo]
                 ctx = math.cos(th)
                 cty = math.sin(th)
-                # in-plane distances along this azimuth (same edges as at mid)
+                # in-plane distances along this azimuth (same edges as at mid); at the
+                # rounding level the bounding edge can turn parallel to the ray
                 r_in = 0.0
-                if ein == 0:
-                    r_in = -a0 / (m0x * ctx + m0y * cty)
-                elif ein == 1:
-                    r_in = -a1 / (m1x * ctx + m1y * cty)
-                elif ein == 2:
-                    r_in = -a2 / (m2x * ctx + m2y * cty)
+                if ein >= 0:
+                    if ein == 0:
+                        mx, my, ai = m0x, m0y, a0
+                    elif ein == 1:
+                        mx, my, ai = m1x, m1y, a1
+                    else:
+                        mx, my, ai = m2x, m2y, a2
+                    den = mx * ctx + my * cty
+                    r_in = -ai / den if den > 0.0 else _INF
                 if eout == 0:
-                    r_out = -a0 / (m0x * ctx + m0y * cty)
+                    mx, my, ai = m0x, m0y, a0
                 elif eout == 1:
-                    r_out = -a1 / (m1x * ctx + m1y * cty)
+                    mx, my, ai = m1x, m1y, a1
                 else:
-                    r_out = -a2 / (m2x * ctx + m2y * cty)
+                    mx, my, ai = m2x, m2y, a2
+                den = mx * ctx + my * cty
+                r_out = -ai / den if den < 0.0 else _INF
                 r_in = max(r_in, 0.0)
                 r_out = min(r_out, c)
                 if not r_in < r_out:
@@ -1218,11 +1544,11 @@ def _triangle_3d(x0x, x0y, x0z, h, kid, T, N, elems, k, exits, order,
                 ey = ctx * t1y + cty * t2y
                 ez = ctx * t1z + cty * t2z
                 if nrel == 0:
-                    C0, C1, C2, C3, C4, C5, C6, C7 = _cum_eval(kid, h, zeta, order, pci,
-                                                               phis, ctab, ncum, ph2)
+                    C0, C1, C2, C3, C4, C5, C6, C7 = _cheb_eval(kid, h, zeta, ph2, cpb, ncp,
+                                                                ccoef, coff, built)
                     if ph1 > 0.0:
-                        D0, D1, D2, D3, D4, D5, D6, D7 = _cum_eval(kid, h, zeta, order, pci,
-                                                                   phis, ctab, ncum, ph1)
+                        D0, D1, D2, D3, D4, D5, D6, D7 = _cheb_eval(kid, h, zeta, ph1, cpb,
+                                                                    ncp, ccoef, coff, built)
                         C0 -= D0
                         C1 -= D1
                         C2 -= D2
@@ -1245,71 +1571,114 @@ def _triangle_3d(x0x, x0y, x0z, h, kid, T, N, elems, k, exits, order,
                     myz += W * (C5 * ey * ez - C6 * (ey * nz + ny * ez) + C7 * ny * nz)
                     mzz += W * (C5 * ez * ez - C6 * 2.0 * ez * nz + C7 * nz * nz)
                     continue
-                # ---- general path: other elements may hide or end this element's rays
-                ia = ph1
-                for j in range(1, npc + 1):
-                    if j < npc:
-                        kn = _KNOTS[kid, j] * h
-                        if kn <= zeta:
+                # ---- general path: other elements may hide or end this element's rays;
+                # split the polar range where this fan of rays meets their edges and
+                # where their crossing distances meet the knots
+                nbi = _inner_breaks(kid, h, zeta, ph1, ph2, ex, ey, ez, nx, ny, nz,
+                                    x0x, x0y, x0z, T, N, rel, nrel, R, bpi)
+                for ibi in range(nbi - 1):
+                    ia = bpi[ibi]
+                    ib2 = bpi[ibi + 1]
+                    if ib2 - ia <= 1e-15:
+                        continue
+                    sai = _INF
+                    sbi = (_HALF_PI - ib2) if zeta > 0.0 else _INF
+                    pm = 0.5 * (ia + ib2)
+                    dmx = math.sin(pm) * ex - math.cos(pm) * nx
+                    dmy = math.sin(pm) * ey - math.cos(pm) * ny
+                    dmz = math.sin(pm) * ez - math.cos(pm) * nz
+                    crossed = False
+                    rem = zeta / math.cos(pm)
+                    for q in range(nrel):
+                        f = rel[q]
+                        r, typ = _cross3d(x0x, x0y, x0z, dmx, dmy, dmz, T, N, f, R)
+                        if typ == 0 or abs(r - rem) <= tie:
                             continue
-                        ib2 = math.acos(zeta / kn)
-                        if ib2 <= ia:
-                            continue
-                        if ib2 > ph2:
-                            ib2 = ph2
-                    else:
-                        ib2 = ph2
-                    if ib2 - ia > 1e-15:
-                        sbi = (_HALF_PI - ib2) if zeta > 0.0 else _INF
-                        npi = _grade(ia, ib2, _INF, sbi, pci)
-                        for ipi in range(npi):
-                            hh = 0.5 * (pci[ipi, 1] - pci[ipi, 0])
-                            cc = 0.5 * (pci[ipi, 1] + pci[ipi, 0])
-                            for iqi in range(order):
-                                ph = cc + hh * _GX[order, iqi]
-                                sf = math.sin(ph)
-                                cf = math.cos(ph)
-                                w = wth * hh * _GW[order, iqi] * sf
-                                dx = sf * ex - cf * nx
-                                dy = sf * ey - cf * ny
-                                dz = sf * ez - cf * nz
-                                re = zeta / cf
-                                m = 0
-                                for q in range(nrel):
-                                    f = rel[q]
-                                    r, typ = _cross3d(x0x, x0y, x0z, dx, dy, dz, T, N, f, R)
-                                    if typ != 0 and abs(r - re) > tie:
-                                        cr_r[m] = r
-                                        cr_t[m] = typ
-                                        cr_i[m] = f
-                                        m += 1
-                                rr = _owned_until(re, e, cr_r, cr_t, cr_i, m, exits, R)
-                                if rr < 0.0:
-                                    continue
-                                i2, j1, j2, j3 = sa_prims_3d(kid, re / h)
-                                if rr < R:
-                                    o1, o2, o3, o4 = sa_prims_3d(kid, rr / h)
-                                    i2 -= o1
-                                    j1 -= o2
-                                    j2 -= o3
-                                    j3 -= o4
-                                om += w * i2
-                                wj = w * j2
-                                gx += wj * dx
-                                gy += wj * dy
-                                gz += wj * dz
-                                lap += w * j1
-                                lapn += w * j1 * cf * cf
-                                wj = w * j3
-                                mxx += wj * dx * dx
-                                mxy += wj * dx * dy
-                                mxz += wj * dx * dz
-                                myy += wj * dy * dy
-                                myz += wj * dy * dz
-                                mzz += wj * dz * dz
-                    ia = ib2
-                    if ia >= ph2:
-                        break
+                        crossed = True
+                        # d . n_f = A sin(phi) - B cos(phi) vanishes at beta (mod pi)
+                        fa = ex * N[f, 0] + ey * N[f, 1] + ez * N[f, 2]
+                        fb = nx * N[f, 0] + ny * N[f, 1] + nz * N[f, 2]
+                        beta = math.atan2(fb, fa)
+                        for sh in (-1.0, 0.0, 1.0):
+                            pp = beta + sh * math.pi
+                            if pp >= ib2:
+                                sbi = min(sbi, pp - ib2)
+                            elif pp <= ia:
+                                sai = min(sai, ia - pp)
+                    if not crossed:
+                        # no other element on these rays: separable, tabulated
+                        C0, C1, C2, C3, C4, C5, C6, C7 = _cheb_eval(kid, h, zeta, ib2, cpb, ncp,
+                                                                    ccoef, coff, built)
+                        D0, D1, D2, D3, D4, D5, D6, D7 = _cheb_eval(kid, h, zeta, ia, cpb, ncp,
+                                                                    ccoef, coff, built)
+                        C0 -= D0
+                        C1 -= D1
+                        C2 -= D2
+                        C3 -= D3
+                        C4 -= D4
+                        C5 -= D5
+                        C6 -= D6
+                        C7 -= D7
+                        W = wth
+                        om += C0 * W
+                        gx += W * (C1 * ex - C2 * nx)
+                        gy += W * (C1 * ey - C2 * ny)
+                        gz += W * (C1 * ez - C2 * nz)
+                        lap += C3 * W
+                        lapn += C4 * W
+                        mxx += W * (C5 * ex * ex - C6 * 2.0 * ex * nx + C7 * nx * nx)
+                        mxy += W * (C5 * ex * ey - C6 * (ex * ny + nx * ey) + C7 * nx * ny)
+                        mxz += W * (C5 * ex * ez - C6 * (ex * nz + nx * ez) + C7 * nx * nz)
+                        myy += W * (C5 * ey * ey - C6 * 2.0 * ey * ny + C7 * ny * ny)
+                        myz += W * (C5 * ey * ez - C6 * (ey * nz + ny * ez) + C7 * ny * nz)
+                        mzz += W * (C5 * ez * ez - C6 * 2.0 * ez * nz + C7 * nz * nz)
+                        continue
+                    npi = _grade(ia, ib2, sai, sbi, pci)
+                    for ipi in range(npi):
+                        hh = 0.5 * (pci[ipi, 1] - pci[ipi, 0])
+                        cc = 0.5 * (pci[ipi, 1] + pci[ipi, 0])
+                        for iqi in range(order):
+                            ph = cc + hh * _GX[order, iqi]
+                            sf = math.sin(ph)
+                            cf = math.cos(ph)
+                            w = wth * hh * _GW[order, iqi] * sf
+                            dx = sf * ex - cf * nx
+                            dy = sf * ey - cf * ny
+                            dz = sf * ez - cf * nz
+                            re = zeta / cf
+                            m = 0
+                            for q in range(nrel):
+                                f = rel[q]
+                                r, typ = _cross3d(x0x, x0y, x0z, dx, dy, dz, T, N, f, R)
+                                if typ != 0 and abs(r - re) > tie:
+                                    cr_r[m] = r
+                                    cr_t[m] = typ
+                                    cr_i[m] = f
+                                    m += 1
+                            rr = _owned_until(re, e, cr_r, cr_t, cr_i, m, exits, R)
+                            if rr < 0.0:
+                                continue
+                            i2, j1, j2, j3 = sa_prims_3d(kid, re / h)
+                            if rr < R:
+                                o1, o2, o3, o4 = sa_prims_3d(kid, rr / h)
+                                i2 -= o1
+                                j1 -= o2
+                                j2 -= o3
+                                j3 -= o4
+                            om += w * i2
+                            wj = w * j2
+                            gx += wj * dx
+                            gy += wj * dy
+                            gz += wj * dz
+                            lap += w * j1
+                            lapn += w * j1 * cf * cf
+                            wj = w * j3
+                            mxx += wj * dx * dx
+                            mxy += wj * dx * dy
+                            mxz += wj * dx * dz
+                            myy += wj * dy * dy
+                            myz += wj * dy * dz
+                            mzz += wj * dz * dz
     s3 = _SIGMA3[kid]
     g = s3 / h
     l_ = s3 / (h * h)
@@ -1331,13 +1700,15 @@ def sa_triangle_3d(x0x, x0y, x0z, h, kid, T, N, elems, k, exits, order):
     cr_t = np.empty(ne, dtype=np.int64)
     cr_i = np.empty(ne, dtype=np.int64)
     rel = np.empty(ne, dtype=np.int64)
-    bp = np.empty(40)
+    bp = np.empty(40 + 16 * ne)
     pco = np.empty((_MAXPCS, 2))
     pci = np.empty((_MAXPCS, 2))
-    phis = np.empty(_MAXPIECE + 2)
-    ctab = np.empty((_MAXPIECE + 2, 8))
+    cpb = np.empty(_MAXPIECE * _MAXPCS + 1)
+    coff = np.empty((_MAXPIECE * _MAXPCS + 1, 8))
+    pts = np.empty((7, 3))
+    bpi = np.empty(8 + 12 * ne)
     return _triangle_3d(x0x, x0y, x0z, h, kid, T, N, elems, k, exits, order,
-                        cr_r, cr_t, cr_i, rel, bp, pco, pci, phis, ctab)
+                        cr_r, cr_t, cr_i, rel, bp, pco, pci, cpb, coff, pts, bpi)
 
 
 @numba.njit(cache=True)
@@ -1349,14 +1720,16 @@ def sa_elements_3d(x0x, x0y, x0z, h, kid, T, N, elems, exits, order, out):
     cr_t = np.empty(ne, dtype=np.int64)
     cr_i = np.empty(ne, dtype=np.int64)
     rel = np.empty(ne, dtype=np.int64)
-    bp = np.empty(40)
+    bp = np.empty(40 + 16 * ne)
     pco = np.empty((_MAXPCS, 2))
     pci = np.empty((_MAXPCS, 2))
-    phis = np.empty(_MAXPIECE + 2)
-    ctab = np.empty((_MAXPIECE + 2, 8))
+    cpb = np.empty(_MAXPIECE * _MAXPCS + 1)
+    coff = np.empty((_MAXPIECE * _MAXPCS + 1, 8))
+    pts = np.empty((7, 3))
+    bpi = np.empty(8 + 12 * ne)
     for k in range(ne):
         res = _triangle_3d(x0x, x0y, x0z, h, kid, T, N, elems, k, exits, order,
-                           cr_r, cr_t, cr_i, rel, bp, pco, pci, phis, ctab)
+                           cr_r, cr_t, cr_i, rel, bp, pco, pci, cpb, coff, pts, bpi)
         for c in range(12):
             out[k, c] = res[c]
 
