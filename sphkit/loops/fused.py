@@ -1,8 +1,9 @@
 """Generate, cache and import the fused numba loops of a plan.
 
-Each stage of a plan becomes one function in a generated module: a ``prange`` over target
-particles, an inner loop over the CSR neighbour list, and the term bodies called in plan
-order inside if-branches on the phase pair. Nothing a plan does not contain is generated,
+Each stage of a plan becomes one function in a generated module. A gather stage is a
+``prange`` over target particles, an inner loop over the CSR neighbour list, and the term
+bodies called in plan order inside if-branches on the phase pair; a per-particle (map)
+stage is a serial loop over phase ranges. Nothing a plan does not contain is generated,
 so there is no run-time ``if enabled:`` in the hot loops.
 
 The module text is written to a cache folder (``$SPHKIT_CACHE_DIR``, default
