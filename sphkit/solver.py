@@ -25,6 +25,12 @@ def _params(slots, dt):
     return tuple(np.asarray(op.params_at(dt), dtype=np.float64).reshape(-1) for op in slots)
 
 
+def _depends_on_dt(op) -> bool:
+    """True if the op overrides params_at (its parameters change with the time step)."""
+    from .terms.base import Term
+    return isinstance(op, Term) and type(op).params_at is not Term.params_at
+
+
 class SimulationError(RuntimeError):
     """The run became unphysical; the message says where and when."""
 
@@ -64,6 +70,10 @@ class Simulation:
                                 n_phases=len(self.plan.phase_names), support=float(k.support))
         self.module = fused.load(source)
         self._slots = fused.param_slots(self.plan.stages)
+        # Parameters are built once; only ops whose parameters depend on dt (pressure
+        # smoothing) are rebuilt at every evaluation.
+        self._pp = [_params(slots, 0.0) for slots in self._slots]
+        self._dt_dependent = [any(_depends_on_dt(op) for op in slots) for slots in self._slots]
         self.t, self.step_count, self.dt_prev = 0.0, 0, 0.0
         self.diag = Diagnostics()
         self.neighbours = None
@@ -122,7 +132,7 @@ class Simulation:
         dt = self.dt_prev
         for k, (stage, slots) in enumerate(zip(plan.stages, self._slots)):
             fn = getattr(self.module, f"stage_{k}")
-            PP = _params(slots, dt)
+            PP = _params(slots, dt) if self._dt_dependent[k] else self._pp[k]
             if isinstance(stage, GatherStage):
                 for name in stage.zero:
                     getattr(R, name)[:] = 0.0
@@ -148,7 +158,7 @@ class Simulation:
 
     def update_pressure(self):
         """Recompute p, c from rho (stage 1), e.g. before writing a frame."""
-        PP = _params(self._slots[0], self.dt_prev)
+        PP = self._pp[0] if not self._dt_dependent[0] else _params(self._slots[0], self.dt_prev)
         self.module.stage_0(self.F, self.R, PP, self.ranges)
 
     def time_step(self) -> float:
