@@ -76,6 +76,7 @@ class Runner:
         self.out = Path(out)
         self.t_end = float(t_end if t_end is not None else scene.t_end)
         self.progress = progress
+        self._t0 = time.perf_counter()        # wall time counts set-up and frame 0 too
         self.sim = Simulation(scene)          # fails on a bad scene before anything is written
         self.run_path = self.out / RUN_FILE
         self.ckpt_path = self.out / CHECKPOINT_FILE
@@ -145,12 +146,11 @@ class Runner:
         self.writer = RunWriter.resume(self.run_path, n_frames=self.frames)
 
     def _elapsed(self):
-        return time.perf_counter() - self._t0 if hasattr(self, "_t0") else 0.0
+        return time.perf_counter() - self._t0
 
     # ---- the loop ----------------------------------------------------------------------
     def run(self) -> RunSummary:
         sim, s = self.sim, self.scene
-        self._t0 = time.perf_counter()
         tol = 1e-9 * s.output_dt
         try:
             while sim.t < self.t_end - tol:
@@ -165,11 +165,12 @@ class Runner:
                 if abs(sim.t - t_target) <= tol:
                     sim.t = t_target
                 sim.check()
-                if sim.t >= self.next_gauge - tol:
+                gauge, frame = sim.t >= self.next_gauge - tol, sim.t == t_target
+                if gauge or frame:
                     sim.update_pressure()
+                if gauge:
                     self._sample_gauges()
-                if sim.t == t_target:
-                    sim.update_pressure()
+                if frame:
                     self._write_frame(dt)
                 if self.progress is not None:
                     self.progress(sim.t, self.t_end, sim.step_count, dt, sim.diag.dt_limit)

@@ -1,13 +1,14 @@
 """BoundaryModel contract.
 
-A wall model tells the assembler three things:
+A wall model tells the assembler two things:
 
 - ``particles(dx, dim)``: wall particles to append after the fluid (positions, volumes);
   a model without particles (semi-analytic walls) returns empty arrays;
-- ``stages(...)``: stages run before the fluid rates (e.g. extrapolating wall pressure);
-- ``fluid_terms(...)``: which pair terms act between a fluid particle and the wall.
+- ``stages(...)``: stages run before the fluid rates (e.g. extrapolating wall pressure),
 
-and the solver one: ``penetrations(x)``, the fluid particles that went through it.
+and the solver one: ``penetrations(x, dx)``, the fluid particles that went through it.
+Which pair terms act between a fluid particle and wall particles is decided by the
+assembler's interaction rules (:func:`sphkit.plan._pair_terms`).
 """
 from __future__ import annotations
 
@@ -24,9 +25,6 @@ class BoundaryModel:
         raise NotImplementedError
 
     def stages(self, *, wall_phase: int, fluid_phases, eos, gravity, no_slip: bool):
-        raise NotImplementedError
-
-    def fluid_terms(self, fluid_terms: list) -> list:
         raise NotImplementedError
 
     def penetrations(self, x: np.ndarray, dx: float) -> np.ndarray:
