@@ -5,7 +5,7 @@ every position update ``sim.wrap_positions()`` brings particles back into the do
 along periodic axes (a no-op without them).
 
 Time step (Monaghan 1992; Morris et al. 1997 for the viscous limit), each a minimum over
-fluid particles:
+the fluid particles that move (see :func:`time_step_limits`):
 
     dt_cfl   = C h / max(c_i + |v_i|)
     dt_force = 0.25 sqrt(h / max |a_i|)
@@ -19,14 +19,28 @@ import numpy as np
 
 
 def time_step_limits(sim) -> dict[str, float]:
+    """The limits over the particles whose motion is integrated. Bed grains (hidden and
+    exposed) and drained particles are held, so they enter none of them (the bed grains
+    carry the eroded-state viscosity, 750 Pa s in the flushing scenes, which would
+    otherwise set dt_visc from the first step); outlet-buffer particles have a prescribed
+    velocity, so they enter only the CFL limit (their density is integrated)."""
     F, R, n, h = sim.F, sim.R, sim.n_fluid, sim.plan.h
+    held, prescribed = sim.held_masks()
     speed = np.sqrt(np.einsum("ij,ij->i", F.v[:n], F.v[:n]))
-    limits = {"cfl": sim.plan.scene.cfl * h / float(np.max(F.c[:n] + speed))}
-    a = float(np.sqrt(np.max(np.einsum("ij,ij->i", R.dv[:n], R.dv[:n]))))
+    signal = F.c[:n] + speed
+    if held is not None:
+        signal = signal[~held]
+        free = ~(held | prescribed)
+    limits = {"cfl": sim.plan.scene.cfl * h / float(np.max(signal, initial=0.0))}
+    a2 = np.einsum("ij,ij->i", R.dv[:n], R.dv[:n])
+    if held is not None:
+        a2 = a2[free]
+    a = float(np.sqrt(np.max(a2, initial=0.0)))
     if a > 0:
         limits["force"] = 0.25 * np.sqrt(h / a)
     if len(F.mu):
-        nu = float(np.max(F.mu[:n] / F.rho[:n]))
+        nu = F.mu[:n] / F.rho[:n]
+        nu = float(np.max(nu[free] if held is not None else nu, initial=0.0))
         if nu > 0:
             limits["viscous"] = 0.125 * h * h / nu
     return limits

@@ -13,6 +13,22 @@ keep their size and no loop changes. Mass balance, exactly up to round-off:
 Drained volume is counted as m / rho0 of the particle's phase [m^3] (for a sediment that
 is the saturated bulk volume). The record (cumulative mass and volume per outlet and
 phase at each output frame) goes to the run file as the table ``/sphkit/tables/outlets.csv``.
+
+**Prescribed discharge.** An outlet with ``discharge = q0`` drains at that rate instead of
+freely. The first ``buffer`` metres L_b of its box past the opening, along the outward
+axis d, are a buffer: after every step each movable particle in it is given the velocity
+
+    v = u_b d,   u_b = q0 L_b / V_b,   V_b = sum_{i in buffer} m_i / rho0_i          [m/s]
+
+and its rates dv (and XSPH) are zero, so the buffer slides out as a plug at the speed that
+carries the volume flux q0 through any section of it (V_b / L_b is the buffer's mean wet
+section). Particles are drained when they leave the buffer's far end. The reservoir fluid
+at the opening sees the buffer's particles as neighbours (the buffer is at least one
+kernel support long), so the buffer acts as a valve: its particles' density and pressure
+follow the continuity equation. This is the outflow treatment of Federico et al. 2012
+(Eur. J. Mech. B 34:35-46, an outflow buffer of imposed velocity) with the velocity set
+from the prescribed discharge. Drained volume then follows q0 t up to the start-up of the
+buffer (tested); the record has the buffer speed u_b of every outlet.
 """
 from __future__ import annotations
 
@@ -24,7 +40,16 @@ from .erosion.interface import DRAINED
 from .stages import OutletStage
 from .terms.base import Term
 
-__all__ = ["DrainedHold", "OutletRuntime", "outlet_stages"]
+__all__ = ["DrainedHold", "OutletRuntime", "inside_outlets", "outlet_stages"]
+
+
+def inside_outlets(scene, x: np.ndarray) -> np.ndarray:
+    """Mask of the points x (n, dim) inside any outlet box of the scene (those are past an
+    opening of the walls, so the wall checks leave them alone)."""
+    mask = np.zeros(len(x), dtype=np.bool_)
+    for o in scene.outlets:
+        mask |= np.all((x >= np.asarray(o.lower)) & (x <= np.asarray(o.upper)), axis=1)
+    return mask
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -32,8 +57,9 @@ class DrainedHold(Term):
     outlets: tuple[str, ...]
     name = "drained particles held"
     kind = "outlet"
-    equation = ("after each step, particles inside an outlet box are drained (mass counted, "
-                "m = 0, v = 0); their rates are zero")
+    equation = ("after each step, particles inside an outlet box (past its buffer, if it has a "
+                "discharge q0) are drained (mass counted, m = 0, v = 0) and their rates are zero; "
+                "buffer particles get v = u_b d, u_b = q0 L_b / V_b, and dv = 0")
     reference = "paper sec. 3.1 (bottom outlet); mass balance sum m + drained = M0"
 
     def describe(self):
@@ -48,15 +74,18 @@ def outlet_stages(scene):
 
 
 class OutletRuntime:
-    """Drained flags and per-outlet, per-phase drained mass of a simulation."""
+    """Drained flags, buffers and per-outlet, per-phase drained mass of a simulation."""
 
     def __init__(self, sim):
         s = sim.scene
         self.sim = sim
         self.n = n = sim.n_fluid
+        self.outlets = s.outlets
         self.names = [o.name for o in s.outlets]
         self.lower = np.array([o.lower for o in s.outlets], dtype=np.float64)
         self.upper = np.array([o.upper for o in s.outlets], dtype=np.float64)
+        self.in_buffer = np.zeros(n, dtype=np.bool_)
+        self.buffer_speed = np.zeros(len(self.names))              # u_b [m/s]
         self.phase_names = [p.name for p in s.phases]
         self.rho0 = np.array([p.eos.rho0 for p in s.phases])
         self.drained = np.zeros(n, dtype=np.bool_)
@@ -64,17 +93,39 @@ class OutletRuntime:
         self.volume = np.zeros_like(self.mass)                      # cumulative [m^3]
         self.initial_mass = float(np.sum(sim.F.m[:n]))
         self.rows: list[str] = []
+        if any(o.discharge is not None for o in s.outlets):
+            self.drain(sim.F)                      # the buffers move from the first step on
 
     # ---- after every step -------------------------------------------------------------
+    def _past_opening(self, x, k) -> np.ndarray:
+        """Distance [m] of the points past outlet k's opening face, along its direction."""
+        d = np.asarray(self.outlets[k].direction)
+        axis = int(np.argmax(np.abs(d)))
+        if d[axis] > 0:
+            return x[:, axis] - self.lower[k, axis]
+        return self.upper[k, axis] - x[:, axis]
+
     def drain(self, F):
-        """Drain the not-yet-drained particles inside an outlet box; returns how many."""
+        """Drain the not-yet-drained particles inside an outlet box (past its buffer) and
+        set the buffers' velocity; returns how many were drained."""
         x = F.x[: self.n]
         total = 0
         movable = ~self.drained
         if self.sim.sediment is not None:          # bed grains do not cross an outlet
             movable &= ~self.sim.sediment.bed_mask()
-        for k in range(len(self.names)):
+        self.in_buffer[:] = False
+        for k, outlet in enumerate(self.outlets):
             inside = np.all((x >= self.lower[k]) & (x <= self.upper[k]), axis=1) & movable
+            if outlet.discharge is not None:
+                s = self._past_opening(x, k)
+                buf = inside & (s <= outlet.buffer)
+                inside &= ~buf
+                idx = np.flatnonzero(buf)
+                volume = float(np.sum(F.m[idx] / self.rho0[F.phase[idx]]))
+                u = outlet.discharge * outlet.buffer / volume if volume > 0 else 0.0
+                self.buffer_speed[k] = u
+                F.v[idx] = u * np.asarray(outlet.direction)
+                self.in_buffer[idx] = True
             idx = np.flatnonzero(inside)
             if len(idx) == 0:
                 continue
@@ -97,8 +148,11 @@ class OutletRuntime:
         d = np.flatnonzero(self.drained)
         R.dv[d] = 0.0
         R.drho[d] = 0.0
+        b = np.flatnonzero(self.in_buffer)       # buffers: prescribed velocity, density free
+        R.dv[b] = 0.0
         if len(R.xsph):
             R.xsph[d] = 0.0
+            R.xsph[b] = 0.0
 
     # ---- records ------------------------------------------------------------------------
     def mass_in_domain(self) -> float:
@@ -109,15 +163,19 @@ class OutletRuntime:
 
     def header(self) -> str:
         cols = ["time"]
-        for o in self.names:
+        for o, outlet in zip(self.names, self.outlets):
             cols += [f"{o}:mass:{p}" for p in self.phase_names]
             cols += [f"{o}:volume:{p}" for p in self.phase_names]
+            if outlet.discharge is not None:
+                cols += [f"{o}:buffer_speed"]
         return ",".join(cols + ["mass_in_domain"])
 
     def record(self, t: float) -> None:
         vals = [f"{t:.9g}"]
         for k in range(len(self.names)):
             vals += [repr(float(a)) for a in self.mass[k]] + [repr(float(a)) for a in self.volume[k]]
+            if self.outlets[k].discharge is not None:
+                vals += [repr(float(self.buffer_speed[k]))]
         self.rows.append(",".join(vals + [repr(self.mass_in_domain())]))
 
     def csv(self) -> str:

@@ -195,6 +195,9 @@ def assemble(scene: Scene) -> Plan:
 
     plan.stages.append(MapStage("equation of state", tuple(
         MapItem((k,), EosOp(p.eos, "pressure")) for k, p in enumerate(phases))))
+    if plan.sediment is not None:
+        # grain states first: held grains (hidden, exposed) need no wall integrals
+        plan.stages += plan.sediment.state_stages()
     if boundary is not None:
         ref = names.index(scene.walls.fluid)
         plan.stages += boundary.stages(wall_phase=nfp, fluid_phases=fluid, eos=phases[ref].eos,
@@ -220,9 +223,6 @@ def assemble(scene: Scene) -> Plan:
                 theta_p=p.pressure_smoothing, c0=p.eos.reference_sound_speed(), h=h, w0=w0)))
             items.append(MapItem((k,), EosOp(p.eos, "density")))
         plan.stages.append(MapStage("pressure smoothing", tuple(items)))
-
-    if plan.sediment is not None:
-        plan.stages += plan.sediment.state_stages()
 
     rules = []
     for k, a in enumerate(phases):

@@ -17,7 +17,7 @@ from .neighbours import AllPairs, CellList
 from .plan import Plan, assemble
 from .scene import Scene
 from .scene.geometry import phase_particles
-from .outlets import OutletRuntime
+from .outlets import OutletRuntime, inside_outlets
 from .stages import GatherStage, WallStage
 
 
@@ -181,6 +181,21 @@ class Simulation:
         PP = self._pp[0] if not self._dt_dependent[0] else _params(self._slots[0], self.dt_prev)
         self.module.stage_0(self.F, self.R, PP, self.ranges)
 
+    def held_masks(self):
+        """(held, prescribed) masks over the fluid rows, or (None, None) if every particle
+        moves freely: held = bed grains and drained particles (not integrated), prescribed
+        = outlet-buffer particles (velocity set by the outlet)."""
+        if self.sediment is None and self.outlets is None:
+            return None, None
+        held = np.zeros(self.n_fluid, dtype=np.bool_)
+        prescribed = np.zeros(self.n_fluid, dtype=np.bool_)
+        if self.sediment is not None:
+            held |= self.sediment.bed_mask()[: self.n_fluid]
+        if self.outlets is not None:
+            held |= self.outlets.drained
+            prescribed |= self.outlets.in_buffer
+        return held, prescribed
+
     def time_step(self) -> float:
         limits = time_step_limits(self)
         self.diag.dt_limit = min(limits, key=limits.get)
@@ -227,8 +242,8 @@ class Simulation:
                 f"rho = {F.rho[i]:.4g}")
         if self.wall is not None:
             out = self.wall.penetrations(F.x[:n], self.scene.dx)
-            if self.outlets is not None:
-                out = out[~self.outlets.drained[out]]
+            if self.outlets is not None:     # past an opening: not through a wall
+                out = out[~(self.outlets.drained[out] | inside_outlets(self.scene, F.x[out]))]
             what = "went through a wall"
         else:
             lo, up = np.asarray(self.scene.lower), np.asarray(self.scene.upper)
@@ -287,6 +302,7 @@ class Simulation:
             self.outlets.mass[:] = arrays["outlet_mass"]
             self.outlets.volume[:] = arrays["outlet_volume"]
             self.F.m[: self.n_fluid][self.outlets.drained] = 0.0
+            self.outlets.drain(self.F)
         self.t, self.step_count, self.dt_prev = float(clock["t"]), int(clock["step"]), float(clock["dt_prev"])
         self._dt_first = float(clock.get("dt_first", 0.0))
 

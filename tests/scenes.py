@@ -74,3 +74,25 @@ def sediment_tank(*, dx=0.02, width=0.4, bed=0.1, water=0.2, erosion=True, walls
         raw["walls"] = {"model": "dummy-particles", "lower": v(0.0, 0.0, 0.0),
                         "upper": v(width, depth, bed + water + 0.3), "fluid": "water"}
     return raw
+
+
+def draining_tank(*, dx=0.02, discharge=0.02, buffer=0.06, t_end=0.5):
+    """Water 0.24 m deep in a 0.3 m wide tank with semi-analytic walls and an opening of
+    the right wall 0.02 <= z <= 0.08 m, drained at the prescribed ``discharge`` [m2/s]
+    through a buffer ``buffer`` long (filled with water at the start)."""
+    return {
+        "name": "draining-tank", "dimension": 2,
+        "domain": {"lower": [-0.1, -0.1], "upper": [0.6, 0.5]},
+        "numerics": {"dx": dx, "h_over_dx": 1.25, "kernel": "wendland-c2", "t_end": t_end,
+                     "integrator": "symplectic", "cfl": 0.25},
+        "gravity": {"g": [0.0, -9.81]},
+        "phases": {"water": {
+            "kind": "liquid", "eos": {"law": "linear", "rho0": 1000.0, "eps": 1.0e6},
+            "viscosity": 1e-3, "artificial_viscosity": {"alpha": 0.2}, "initial": "hydrostatic",
+            "regions": [{"shape": "box", "lower": [0.0, 0.0], "upper": [0.3, 0.24]},
+                        {"shape": "box", "lower": [0.3, 0.02], "upper": [0.3 + buffer, 0.08]}]}},
+        "walls": {"model": "semi-analytic",
+                  "polyline": [[0.3, 0.08], [0.3, 0.4], [0.0, 0.4], [0.0, 0.0], [0.3, 0.0], [0.3, 0.02]]},
+        "outlets": [{"name": "gate", "lower": [0.3, 0.0], "upper": [0.6, 0.1],
+                     "discharge": discharge, "direction": [1.0, 0.0], "buffer": buffer}],
+    }

@@ -223,6 +223,52 @@ def test_runtime_integrals_match_the_union_of_all_elements(dim):
             break
 
 
+@pytest.mark.parametrize("dim", [2, 3])
+def test_facing_planes_of_a_narrow_slot_are_summed_from_the_table(dim):
+    """A slot 3 dx wide (the flushing-3d slab): the middle particles see both faces, whose
+    solids do not meet inside the support, so their tabulated integrals are summed; they
+    agree with the quadrature of the whole wall as the single-plane path does (1e-5), and
+    only particles near the floor (and, in 3D, the ends) need the full quadrature."""
+    from sphkit.boundaries import semi_analytic as sa
+    dx = 0.01
+    if dim == 2:
+        raw = liquid_box(dim=2, dx=dx, n=3)
+        raw["phases"]["water"]["regions"][0]["upper"] = [0.03, 0.2]
+        raw["walls"] = {"model": "semi-analytic", "lower": [0.0, 0.0], "upper": [0.03, 0.3], "order": 8}
+    else:
+        raw = liquid_box(dim=3, dx=dx, n=3)
+        raw["phases"]["water"]["regions"][0]["upper"] = [0.12, 0.03, 0.12]
+        raw["walls"] = {"model": "semi-analytic", "lower": [0.0] * 3, "upper": [0.12, 0.03, 0.2], "order": 8}
+    raw["numerics"]["h_over_dx"] = 1.25
+    raw["domain"] = {"lower": [-0.1] * dim, "upper": [0.4] * dim}
+    scene = scene_from_dict(raw)
+    sim = Simulation(scene)
+    sim.evaluate()
+    w, g = sim.wall, sim.wall.geometry
+    k = kernel_from_name(scene.kernel)
+    x = sim.F.x[: sim.n_fluid]
+    h = scene.h
+    A, B, T, N, PN, lo, inv, dims, off, idx = w._geo
+    summed = 0
+    for i in range(len(x)):
+        elems, _, _ = sa._near_elements(x, i, A, B, T, PN, dim, lo, inv, dims, off, idx, w.R)
+        planes = sa._separate_planes(x, i, elems, A, B, T, N, g.group, g.open_edge, w.R,
+                                     np.empty(sa.MAX_PLANES), np.empty(sa.MAX_PLANES, dtype=np.int64))
+        summed += planes == 2
+        away = x[i, -1] > w.R and (dim == 2 or w.R < x[i, 0] < 0.12 - w.R)
+        if away:                            # from the floor and the ends: always tabulated
+            assert planes >= 1
+        if dim == 2:
+            ref = polyline_integrals(x[i], g.A, g.B, g.N, h, k, order=8)
+        else:
+            ref = mesh_integrals(x[i], g.T, g.N, h, k, order=8)
+        assert w.omega[i] == pytest.approx(ref.omega, abs=1e-5)
+        assert np.allclose(w.G[i], ref.grad, atol=1e-5 / h)
+        assert np.allclose(w.M[i], ref.moment, atol=1e-5)
+        assert w.L[i] == pytest.approx(ref.lap, abs=1e-5 / h**2)
+    assert summed >= (0.5 if dim == 2 else 0.3) * len(x)      # about the middle layer
+
+
 def test_a_block_thrown_at_a_wall_bounces_without_crossing_it():
     """No gravity: a water block moving at 1 m/s into the left wall of a closed box is
     stopped by the wall terms (no particle behind the wall) and loses kinetic energy."""

@@ -393,12 +393,65 @@ def test_resume_keeps_states_outlets_and_tables(tmp_path):
     assert (out["a"][0] == itf.DRAINED).any() and (out["a"][0] == itf.ERODED).any()
 
 
+def test_outlet_with_prescribed_discharge_drains_q0_t():
+    """A tank drained through a buffer at q0 = 0.02 m2/s (hydrostatic head 0.2 m: free
+    outflow would be ~2 m/s): the drained volume follows q0 t to within one column of
+    the opening (3 particles, 1.2e-3 m2) at every step, the buffer particles move at
+    u_b = q0 L_b / V_b along +x with zero rates, and the mass balance closes."""
+    from scenes import draining_tank
+    sim = _sim(draining_tank(discharge=0.02))
+    o = sim.outlets
+    m0 = o.initial_mass
+    assert o.in_buffer.sum() == 9                       # 3 x 3 water particles at the start
+    column = 3 * 0.02**2
+    worst = 0.0
+    while sim.t < 0.5:
+        sim.step()
+        sim.check()
+        worst = max(worst, abs(o.volume.sum() - 0.02 * sim.t))
+        assert abs(o.mass_in_domain() + o.drained_mass() - m0) < 1e-13 * m0
+    assert worst < column
+    assert o.volume.sum() > 0.5 * 0.02 * sim.t          # it drained (about 25 particles)
+    b = np.flatnonzero(o.in_buffer)
+    volume = np.sum(sim.F.m[b] / 1000.0)
+    assert o.buffer_speed[0] == pytest.approx(0.02 * 0.06 / volume, rel=1e-12)
+    assert np.all(sim.F.v[b] == [o.buffer_speed[0], 0.0])
+    sim.evaluate()
+    assert np.all(sim.R.dv[b] == 0.0)
+
+
+@pytest.mark.parametrize("edit, message", [
+    (lambda o: o.update(buffer=0.04), r"outlets\[0\]\.buffer: expected a length >= the kernel support 0.05"),
+    (lambda o: o.update(buffer=0.5), r"outlets\[0\]\.buffer: expected a length < the box's extent"),
+    (lambda o: o.update(direction=[1.0, 1.0]), r"outlets\[0\]\.direction: expected a unit vector along one axis"),
+    (lambda o: o.pop("direction"), r"outlets\[0\]\.direction: expected a value"),
+    (lambda o: o.pop("discharge"), r"outlets\[0\]\.direction: expected no value without a discharge"),
+    (lambda o: o.update(discharge=-1.0), r"outlets\[0\]\.discharge: expected a number > 0"),
+])
+def test_outlet_discharge_keys(edit, message):
+    from scenes import draining_tank
+    raw = draining_tank()
+    edit(raw["outlets"][0])
+    with pytest.raises(SceneError, match=message):
+        scene_from_dict(raw)
+
+
+def test_bed_grains_do_not_set_the_time_step():
+    """Bed grains carry the eroded-state viscosity (750 Pa s) but are held: the first
+    step of a tank at rest is limited by the sound speed, not by 0.125 h^2 rho/mu."""
+    sim = _sim(sediment_tank())
+    sim.step()
+    assert sim.diag.dt_limit == "cfl"
+    h = sim.plan.h
+    assert sim.dt_prev > 0.125 * h * h * 1750.0 / 750.0    # the viscous limit of a free grain
+
+
 # ---- the built-in flushing scene ------------------------------------------------------
 def test_flushing_2d_scene_counts_and_plan():
     from sphkit.scene import load_scene
     scene = load_scene("flushing-2d")
     sim = Simulation(scene)
-    assert sim.n == sim.n_fluid == 3280              # ~3300 (paper); semi-analytic walls
+    assert sim.n == sim.n_fluid == 3280 + 12         # ~3300 (paper) + the outlet buffer; SA walls
     assert sim.sediment.counts() == {"hidden": 574, "exposed": 82, "eroded": 0, "drained": 0}
     names = [s.name for s in sim.plan.stages]
     assert {"erosion criterion (Shields)", "sediment interface", "bed grains held",
@@ -423,7 +476,7 @@ def test_flushing_3d_scene_counts():
     """3 layers of the 2D section (9840 ~ 9900 particles), columns as x-y squares."""
     from sphkit.scene import load_scene
     sim = Simulation(load_scene("flushing-3d"))
-    assert sim.n == sim.n_fluid == 3 * 3280
+    assert sim.n == sim.n_fluid == 3 * (3280 + 12)
     assert sim.sediment.counts() == {"hidden": 3 * 574, "exposed": 3 * 82, "eroded": 0, "drained": 0}
     assert sim.sediment.ncol.tolist() == [36, 10]          # (0.8 + 0.1) / 2h, (0.13 + 0.1) / 2h
 
@@ -443,7 +496,7 @@ def test_flushing_3d_smoke():
 
 @pytest.mark.slow
 def test_flushing_2d_to_11_s(tmp_path):
-    """The whole run (~2.4e5 steps, about 45 min on one core): it completes, the mass
+    """The whole run (~2.4e5 steps, about 35 min on one core): it completes, the mass
     balance closes, water and sediment left through the outlet, the bed profile exists."""
     from sphkit.scene import load_scene
     summary = Runner(load_scene("flushing-2d"), tmp_path).run()
@@ -451,7 +504,12 @@ def test_flushing_2d_to_11_s(tmp_path):
     with h5py.File(tmp_path / "run.vtkhdf", "r") as f:
         rows = f["sphkit/tables/outlets.csv"][()].decode().strip().splitlines()
         assert f["sphkit/tables/bed_profile.csv"][()]
+    col = {name: k for k, name in enumerate(rows[0].split(","))}
     last = [float(a) for a in rows[-1].split(",")]
     first = [float(a) for a in rows[1].split(",")]
-    assert last[1] > 0.0 and last[2] > 0.0               # water and sediment drained
-    assert last[1] + last[2] + last[5] == pytest.approx(first[5], rel=1e-12)
+    water, sed = last[col["bottom-outlet:mass:water"]], last[col["bottom-outlet:mass:sediment"]]
+    assert water > 0.0 and sed > 0.0                     # water and sediment drained
+    assert water + sed + last[col["mass_in_domain"]] == pytest.approx(first[col["mass_in_domain"]], rel=1e-12)
+    # the prescribed discharge: drained volume q0 t within 5 % (start-up of the buffer)
+    vol = last[col["bottom-outlet:volume:water"]] + last[col["bottom-outlet:volume:sediment"]]
+    assert vol == pytest.approx(7.9e-3 * 11.0, rel=0.05)

@@ -58,6 +58,7 @@ import numba
 import numpy as np
 from numba import prange
 
+from ..outlets import inside_outlets
 from ..stages import WallStage
 from ..terms.base import Term
 from ..vec import dot, like
@@ -203,6 +204,72 @@ def _inside_one_plane(x, i, elems, A, B, T, N, group, open_edge, R):
     return zeta if covered else -1.0
 
 
+MAX_PLANES = 4      # separate planes summed from the table (e.g. the two faces of a slab)
+
+
+@numba.njit(cache=True)
+def _separate_planes(x, i, elems, A, B, T, N, group, open_edge, R, zetas, firsts):
+    """How many planes (lines in 2D) the near elements lie on, if the table can be summed
+    over them: each plane's part of the support is covered by its elements (as in
+    :func:`_inside_one_plane`) and the solid half-spaces behind any two planes do not meet
+    inside the support sphere, so the integrals (volume integrals over the solid) add.
+    Fills zetas[k] (signed distance) and firsts[k] (an element) per plane; -1 if not.
+
+    Two half-spaces s_1 < 0, s_2 < 0 seen from x with s_1, s_2 > 0 meet within R of x
+    unless: the planes are parallel and face each other (n_1 . n_2 < 0), or the closest
+    point of their intersection to x is at least R away. That closest point is the foot
+    on plane 1 if it is behind plane 2, the foot on plane 2 if behind plane 1, else the
+    foot on the intersection line (a point in 2D)."""
+    dim = x.shape[1]
+    m = elems.shape[0]
+    count = 0
+    for k in range(m):                       # distinct groups, in order of appearance
+        g = group[elems[k]]
+        seen = False
+        for q in range(count):
+            if group[firsts[q]] == g:
+                seen = True
+        if not seen:
+            if count == MAX_PLANES:
+                return -1
+            firsts[count] = elems[k]
+            count += 1
+    sub = np.empty(m, dtype=np.int64)
+    for q in range(count):
+        ns = 0
+        for k in range(m):
+            if group[elems[k]] == group[firsts[q]]:
+                sub[ns] = elems[k]
+                ns += 1
+        zetas[q] = _inside_one_plane(x, i, sub[:ns], A, B, T, N, group, open_edge, R)
+        if zetas[q] < 0.0:
+            return -1
+    for p in range(count):
+        n1 = N[firsts[p]]
+        s1 = zetas[p]
+        for q in range(p + 1, count):
+            n2 = N[firsts[q]]
+            s2 = zetas[q]
+            c = 0.0
+            for a in range(dim):
+                c += n1[a] * n2[a]
+            if 1.0 - c * c < 1e-12:          # parallel
+                if c < 0.0:
+                    continue                 # facing: the fluid lies between them
+                return -1
+            # foot on plane 1: x - s1 n1; its distance to plane 2: s2 - s1 c
+            if s2 - s1 * c <= 0.0 or s1 - s2 * c <= 0.0:
+                return -1                    # that foot (at s1 or s2 < R) is behind the other plane
+            # foot on the intersection: x - a n1 - b n2 with a + b c = s1, a c + b = s2
+            det = 1.0 - c * c
+            a1 = (s1 - c * s2) / det
+            b2 = (s2 - c * s1) / det
+            d2 = a1 * a1 + b2 * b2 + 2.0 * a1 * b2 * c
+            if d2 < R * R:
+                return -1
+    return count
+
+
 @numba.njit(cache=True)
 def _plane_values(tab, zeta, R):
     """Linear interpolation in the infinite-plane table (rows at zeta_k = k R/(n-1))."""
@@ -231,19 +298,22 @@ def _integrals_row(i, x, A, B, T, N, PN, lo, inv, dims, off, idx, h, kid, R, ord
     m = elems.shape[0]
     if m == 0:
         return
-    zp = _inside_one_plane(x, i, elems, A, B, T, N, group, open_edge, R)
-    if zp >= 0.0:               # flat wall, away from its edges: tabulated
-        row = _plane_values(tab, zp, R)
-        e = elems[0]
-        om[i] = row[0]
-        L[i] = row[2]
-        for a in range(dim):
-            G[i, a] = row[1] * N[e, a]
-            for b in range(dim):
-                nn = N[e, a] * N[e, b]
-                M[i, a, b] = row[4] * nn + row[5] * ((1.0 if a == b else 0.0) - nn)
-                TL[i, a, b] = row[2] * nn
-                TLn[i, a, b] = row[3] * nn
+    zetas = np.empty(MAX_PLANES)
+    firsts = np.empty(MAX_PLANES, dtype=np.int64)
+    planes = _separate_planes(x, i, elems, A, B, T, N, group, open_edge, R, zetas, firsts)
+    if planes > 0:              # flat walls, away from edges, solids apart: tabulated
+        for q in range(planes):
+            row = _plane_values(tab, zetas[q], R)
+            e = firsts[q]
+            om[i] += row[0]
+            L[i] += row[2]
+            for a in range(dim):
+                G[i, a] += row[1] * N[e, a]
+                for b in range(dim):
+                    nn = N[e, a] * N[e, b]
+                    M[i, a, b] += row[4] * nn + row[5] * ((1.0 if a == b else 0.0) - nn)
+                    TL[i, a, b] += row[2] * nn
+                    TLn[i, a, b] += row[3] * nn
         return
     if dim == 2:
         out = np.zeros((m, 8))
@@ -275,9 +345,21 @@ def _integrals_row(i, x, A, B, T, N, PN, lo, inv, dims, off, idx, h, kid, R, ord
 
 
 @numba.njit(parallel=True, cache=True)
-def _integrals(n, x, A, B, T, N, PN, lo, inv, dims, off, idx, h, kid, R, order,
+def _integrals(n, x, held, A, B, T, N, PN, lo, inv, dims, off, idx, h, kid, R, order,
                group, open_edge, tab, V, om, G, M, L, TL, TLn, zeta, uw):
+    """Integrals of every fluid particle; held ones (bed grains, drained particles, whose
+    rates are zeroed anyway) get zeros (omega = 0: no wall terms)."""
     for i in prange(n):
+        if held[i]:
+            om[i] = 0.0
+            L[i] = 0.0
+            zeta[i] = np.inf
+            G[i, :] = 0.0
+            M[i, :, :] = 0.0
+            TL[i, :, :] = 0.0
+            TLn[i, :, :] = 0.0
+            uw[i, :] = 0.0
+            continue
         _integrals_row(i, x, A, B, T, N, PN, lo, inv, dims, off, idx, h, kid, R, order,
                        group, open_edge, tab, V, om, G, M, L, TL, TLn, zeta, uw)
 
@@ -421,7 +503,8 @@ class SemiAnalyticRuntime:
         self.dim = d = s.dimension
         self.R = sim.plan.support_radius
         self.geometry = model.geometry
-        wg.check_orientation(self.geometry, sim.F.x[:n], self.R)
+        x0 = sim.F.x[:n]                # points past an opening (outlets) are not behind a wall
+        wg.check_orientation(self.geometry, x0[~inside_outlets(s, x0)], self.R)
         sim.notices += self.geometry.notices
         self.grid = wg.ElementGrid.build(self.geometry, self.R)
         self.kid = kernel_id(sim.plan.kernel)
@@ -448,10 +531,14 @@ class SemiAnalyticRuntime:
         # blow up after 0.37 s (measured), so it is not used.
         self.zmin = 0.25 * s.dx
         self.w0 = float(sim.plan.kernel.W(np.zeros(1), s.h, d)[0])
+        self._none_held = np.zeros(n, dtype=np.bool_)
 
     def run(self, action, F, R):
         if action == "integrals":
-            _integrals(self.n, F.x, *self._geo, self.h, self.kid, self.R, self.model.order,
+            held, _ = self.sim.held_masks()
+            if held is None:
+                held = self._none_held
+            _integrals(self.n, F.x, held, *self._geo, self.h, self.kid, self.R, self.model.order,
                        self.geometry.group, self.geometry.open_edge, self.table,
                        np.ascontiguousarray(self.geometry.V), self.omega, self.G, self.M, self.L,
                        self.TL, self.TLn, self.zeta, self.uw)

@@ -274,7 +274,8 @@ def scene_from_dict(raw: dict, *, source: str = "<dict>", base_dir: str = ".") -
             raise top.fail("gauges", "unique gauge names", names)
     phases = check_sediment_phases(phases, dim, source)
     # outlets travel with the numerics keywords into Scene(...)
-    numerics["outlets"] = outlets_from_list(top, dim, lower, upper, walls) if top.has("outlets") else ()
+    support = KERNELS[numerics["kernel"]].support * numerics["h_over_dx"] * dx
+    numerics["outlets"] = outlets_from_list(top, dim, lower, upper, walls, support) if top.has("outlets") else ()
     top.done()
     text = tomli_w.dumps(raw)
     return Scene(name=name, description=description, dimension=dim, lower=lower, upper=upper,

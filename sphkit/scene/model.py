@@ -84,11 +84,18 @@ class Walls:
 @dataclass(frozen=True, kw_only=True)
 class Outlet:
     """An open section: fluid particles that end a step inside the box [lower, upper] [m]
-    (beyond an opening of the walls) are drained and counted (sphkit.outlets)."""
+    (beyond an opening of the walls) are drained and counted (sphkit.outlets).
+
+    With a ``discharge`` q0 [m^3/s; m^2/s per metre of width in 2D] the first ``buffer``
+    metres of the box along the outward axis ``direction`` (+-1 on one axis) are a
+    prescribed-velocity buffer and only particles past it are drained."""
 
     name: str
     lower: tuple[float, ...]
     upper: tuple[float, ...]
+    discharge: float | None = None
+    direction: tuple[float, ...] | None = None
+    buffer: float = 0.0
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -75,10 +75,14 @@ def check_sediment_phases(phases, dim: int, where: str) -> tuple:
     return tuple(out)
 
 
-def outlets_from_list(top: Checker, dim: int, lower, upper, walls) -> tuple:
+def outlets_from_list(top: Checker, dim: int, lower, upper, walls, support: float) -> tuple:
     """``[[outlets]]``: name, lower, upper (a box inside the domain, beyond an opening of
-    the walls). Outlets need semi-analytic walls or none: dummy wall particles average the
-    fluid pressure without volume weights, so drained (massless) particles would count."""
+    the walls); optionally ``discharge`` q0 [m^3/s, in 2D m^2/s per metre of width] with
+    ``direction`` (the outward axis, e.g. [1, 0]) and ``buffer`` (the length [m] of the
+    prescribed-velocity buffer at the opening side of the box, at least the kernel
+    support; see sphkit.outlets). Outlets need semi-analytic walls or none: dummy wall
+    particles average the fluid pressure without volume weights, so drained (massless)
+    particles would count."""
     from .model import Outlet
     items = top.get("outlets", list)
     out = []
@@ -90,8 +94,28 @@ def outlets_from_list(top: Checker, dim: int, lower, upper, walls) -> tuple:
             raise c.fail("upper", f"each component > lower {list(lo)}", list(up))
         if any(a < l0 or b > u0 for a, b, l0, u0 in zip(lo, up, lower, upper)):
             raise c.fail("lower", f"a box inside the domain {list(lower)}..{list(upper)}", [list(lo), list(up)])
+        discharge, direction, buffer = None, None, 0.0
+        if c.has("discharge"):
+            discharge = c.get("discharge", float, positive=True)
+            direction = c.get("direction", "vector", length=dim)
+            if sorted(abs(a) for a in direction) != [0.0] * (dim - 1) + [1.0]:
+                raise c.fail("direction", "a unit vector along one axis, e.g. [1, 0] or [0, 0, -1]",
+                             list(direction))
+            buffer = c.get("buffer", float, positive=True)
+            axis = max(range(dim), key=lambda k: abs(direction[k]))
+            if buffer < support:
+                raise c.fail("buffer", f"a length >= the kernel support {support:g} m (so that fluid "
+                                       f"at the opening sees a full buffer)", buffer)
+            if buffer >= up[axis] - lo[axis]:
+                raise c.fail("buffer", f"a length < the box's extent along the direction "
+                                       f"({up[axis] - lo[axis]:g} m)", buffer)
+        else:
+            for key in ("direction", "buffer"):
+                if c.has(key):
+                    raise c.fail(key, "no value without a discharge (drain at the box)", c.table[key])
         c.done()
-        out.append(Outlet(name=name, lower=lo, upper=up))
+        out.append(Outlet(name=name, lower=lo, upper=up, discharge=discharge,
+                          direction=direction, buffer=buffer))
     names = [o.name for o in out]
     if len(set(names)) != len(names):
         raise top.fail("outlets", "unique outlet names", names)
