@@ -24,6 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..outlets import inside_outlets
 from ..stages import SedimentStage
 from ..terms.base import Term
 from . import interface as itf
@@ -197,6 +198,12 @@ class SedimentRuntime:
             self._partners(F)
             itf.erosion_test(F.x, F.v, F.rho, F.mu, self.state, self.col, self.normals,
                              self.partner, self.n, self.P, self.nu_default, self._new, self.ratio)
+            if self.sim.scene.outlets:
+                # no deposition inside an outlet box (SPHERA keeps the state of grains
+                # near an open section): a deposit there is held, so it would never drain
+                # and would block the outlet's buffer
+                moving = (self.state == itf.ERODED) & inside_outlets(self.sim.scene, F.x[: self.n])
+                self._new[moving] = itf.ERODED
             self.state[:] = self._new
         elif action == "interface":
             self._interface(F)
