@@ -18,17 +18,21 @@ phase at each output frame) goes to the run file as the table ``/sphkit/tables/o
 freely. The first ``buffer`` metres L_b of its box past the opening, along the outward
 axis d, are a buffer: after every step each movable particle in it is given the velocity
 
-    v = u_b d,   u_b = q0 L_b / V_b,   V_b = sum_{i in buffer} m_i / rho0_i          [m/s]
+    v = u_b d,   u_b = max(0, q0 + (q0 t - V_d) / tau) L_b / V_b                      [m/s]
+    V_b = sum_{i in buffer} m_i / rho0_i,   tau = V_b / q0
 
-and its rates dv (and XSPH) are zero, so the buffer slides out as a plug at the speed that
-carries the volume flux q0 through any section of it (V_b / L_b is the buffer's mean wet
-section). Particles are drained when they leave the buffer's far end. The reservoir fluid
-at the opening sees the buffer's particles as neighbours (the buffer is at least one
-kernel support long), so the buffer acts as a valve: its particles' density and pressure
-follow the continuity equation. This is the outflow treatment of Federico et al. 2012
-(Eur. J. Mech. B 34:35-46, an outflow buffer of imposed velocity) with the velocity set
-from the prescribed discharge. Drained volume then follows q0 t up to the start-up of the
-buffer (tested); the record has the buffer speed u_b of every outlet.
+and its rates dv (and XSPH) are zero, so the buffer slides out as a plug. At u_b = q0 L_b
+/ V_b it carries the volume flux q0 through any section of it (V_b / L_b is its mean wet
+section); the second term corrects the drained volume V_d towards q0 t over the time tau
+that q0 takes to fill the buffer. Without it the drained volume lagged q0 t by a start-up
+deficit of ~8e-4 m2 (flushing-2d: the reservoir water at the opening starts at rest, so
+the buffer leaves it and is refilled unevenly), which then stayed. Particles are drained
+when they leave the buffer's far end. The reservoir fluid at the opening sees the
+buffer's particles as neighbours (the buffer is at least one kernel support long), so
+the buffer acts as a valve: its particles' density and pressure follow the continuity
+equation. This is the outflow treatment of Federico et al. 2012 (Eur. J. Mech. B
+34:35-46, an outflow buffer of imposed velocity), with the velocity set from the
+prescribed discharge. The record has the buffer speed u_b of every such outlet.
 """
 from __future__ import annotations
 
@@ -94,7 +98,7 @@ class OutletRuntime:
         self.initial_mass = float(np.sum(sim.F.m[:n]))
         self.rows: list[str] = []
         if any(o.discharge is not None for o in s.outlets):
-            self.drain(sim.F)                      # the buffers move from the first step on
+            self.drain(sim.F, 0.0)                 # the buffers move from the first step on
 
     # ---- after every step -------------------------------------------------------------
     def _past_opening(self, x, k) -> np.ndarray:
@@ -105,9 +109,10 @@ class OutletRuntime:
             return x[:, axis] - self.lower[k, axis]
         return self.upper[k, axis] - x[:, axis]
 
-    def drain(self, F):
+    def drain(self, F, t: float):
         """Drain the not-yet-drained particles inside an outlet box (past its buffer) and
-        set the buffers' velocity; returns how many were drained."""
+        set the buffers' velocity for time t [s] (the end of the step); returns how many
+        were drained."""
         x = F.x[: self.n]
         total = 0
         movable = ~self.drained
@@ -116,31 +121,39 @@ class OutletRuntime:
         self.in_buffer[:] = False
         for k, outlet in enumerate(self.outlets):
             inside = np.all((x >= self.lower[k]) & (x <= self.upper[k]), axis=1) & movable
+            buf = np.zeros_like(inside)
             if outlet.discharge is not None:
-                s = self._past_opening(x, k)
-                buf = inside & (s <= outlet.buffer)
+                buf = inside & (self._past_opening(x, k) <= outlet.buffer)
                 inside &= ~buf
-                idx = np.flatnonzero(buf)
-                volume = float(np.sum(F.m[idx] / self.rho0[F.phase[idx]]))
-                u = outlet.discharge * outlet.buffer / volume if volume > 0 else 0.0
-                self.buffer_speed[k] = u
-                F.v[idx] = u * np.asarray(outlet.direction)
-                self.in_buffer[idx] = True
             idx = np.flatnonzero(inside)
-            if len(idx) == 0:
-                continue
-            ph = F.phase[idx]
-            m = F.m[idx]
-            self.mass[k] += np.bincount(ph, weights=m, minlength=len(self.phase_names))
-            self.volume[k] += np.bincount(ph, weights=m / self.rho0[ph], minlength=len(self.phase_names))
-            self.drained[idx] = True
-            movable[idx] = False
-            F.m[idx] = 0.0
-            if self.sim.sediment is not None:
-                self.sim.sediment.state[idx] = DRAINED
-            total += len(idx)
+            if len(idx):
+                ph = F.phase[idx]
+                m = F.m[idx]
+                self.mass[k] += np.bincount(ph, weights=m, minlength=len(self.phase_names))
+                self.volume[k] += np.bincount(ph, weights=m / self.rho0[ph], minlength=len(self.phase_names))
+                self.drained[idx] = True
+                movable[idx] = False
+                F.m[idx] = 0.0
+                if self.sim.sediment is not None:
+                    self.sim.sediment.state[idx] = DRAINED
+                total += len(idx)
+            if outlet.discharge is not None:
+                self._set_buffer(F, k, np.flatnonzero(buf), t)
         F.v[: self.n][self.drained] = 0.0
         return total
+
+    def _set_buffer(self, F, k, idx, t):
+        """Buffer velocity u_b d of outlet k at time t (module docstring)."""
+        outlet = self.outlets[k]
+        q0 = outlet.discharge
+        volume = float(np.sum(F.m[idx] / self.rho0[F.phase[idx]]))        # V_b
+        u = 0.0
+        if volume > 0:
+            lag = q0 * t - float(self.volume[k].sum())                     # q0 t - V_d
+            u = max(0.0, q0 + lag * q0 / volume) * outlet.buffer / volume
+        self.buffer_speed[k] = u
+        F.v[idx] = u * np.asarray(outlet.direction)
+        self.in_buffer[idx] = True
 
     def run(self, action, F, R):
         if action != "hold":

@@ -211,7 +211,7 @@ class Simulation:
     def step(self, dt_max: float = np.inf) -> float:
         dt = self.integrator.step(self, dt_max)
         if self.outlets is not None:
-            self.outlets.drain(self.F)
+            self.outlets.drain(self.F, self.t + dt)
         self.diag.limit_steps[self.diag.dt_limit] = self.diag.limit_steps.get(self.diag.dt_limit, 0) + 1
         if self.step_count == 0 or self._dt_first == 0.0:
             self._dt_first = dt
@@ -302,7 +302,7 @@ class Simulation:
             self.outlets.mass[:] = arrays["outlet_mass"]
             self.outlets.volume[:] = arrays["outlet_volume"]
             self.F.m[: self.n_fluid][self.outlets.drained] = 0.0
-            self.outlets.drain(self.F)
+            self.outlets.drain(self.F, float(clock["t"]))
         self.t, self.step_count, self.dt_prev = float(clock["t"]), int(clock["step"]), float(clock["dt_prev"])
         self._dt_first = float(clock.get("dt_first", 0.0))
 

@@ -397,7 +397,8 @@ def test_outlet_with_prescribed_discharge_drains_q0_t():
     """A tank drained through a buffer at q0 = 0.02 m2/s (hydrostatic head 0.2 m: free
     outflow would be ~2 m/s): the drained volume follows q0 t to within one column of
     the opening (3 particles, 1.2e-3 m2) at every step, the buffer particles move at
-    u_b = q0 L_b / V_b along +x with zero rates, and the mass balance closes."""
+    u_b = (q0 + (q0 t - V_d) / tau) L_b / V_b along +x with zero rates, and the mass
+    balance closes."""
     from scenes import draining_tank
     sim = _sim(draining_tank(discharge=0.02))
     o = sim.outlets
@@ -414,7 +415,8 @@ def test_outlet_with_prescribed_discharge_drains_q0_t():
     assert o.volume.sum() > 0.5 * 0.02 * sim.t          # it drained (about 25 particles)
     b = np.flatnonzero(o.in_buffer)
     volume = np.sum(sim.F.m[b] / 1000.0)
-    assert o.buffer_speed[0] == pytest.approx(0.02 * 0.06 / volume, rel=1e-12)
+    lag = 0.02 * sim.t - o.volume.sum()
+    assert o.buffer_speed[0] == pytest.approx(max(0.0, 0.02 + lag * 0.02 / volume) * 0.06 / volume, rel=1e-12)
     assert np.all(sim.F.v[b] == [o.buffer_speed[0], 0.0])
     sim.evaluate()
     assert np.all(sim.R.dv[b] == 0.0)

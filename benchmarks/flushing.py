@@ -1,0 +1,180 @@
+"""Sediment flushing runs, 2D and 3D: profiles, drained volume, mass balance, cost.
+
+    sphkit simulate flushing-2d --out runs/flushing-2d        # ~35 min on one core
+    sphkit simulate flushing-3d --out runs/flushing-3d        # ~12 h on one core (resumable)
+    python benchmarks/flushing.py --run2d runs/flushing-2d [--run3d runs/flushing-3d]
+
+Reads the run files (a 3D run may be partial: ``sphkit simulate ... --resume`` continues
+it) and writes, next to this script (``benchmarks/results/``):
+
+* ``FLUSHING.md``: per run the final time, steps, dt limits, wall time, particle-steps per
+  second; the drained volume against q0 t at every frame; the mass-balance error; the
+  grain-state counts; the bed lowering near the intake;
+* ``flushing_profile.png``: the bed profile at t = 0, 9 s and 11 s (or the last frame)
+  with the water surface, 2D and (y-averaged) 3D;
+* ``flushing_drained.png``: drained volume per metre of width against q0 t;
+* ``flushing_fields_9s.png``: pressure and speed at t = 9 s (2D).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import sys
+from pathlib import Path
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+
+import numpy as np  # noqa: E402
+
+from sphkit.erosion.interface import STATE_NAMES  # noqa: E402
+from sphkit.io import open_run  # noqa: E402
+from sphkit.validation.flushing import (bed_profile, mass_balance_error,  # noqa: E402
+                                        outlet_history, water_surface)
+
+Q0 = 7.9e-3          # m^2/s per metre of width (paper sec. 3.1, read per unit width)
+THICKNESS = 0.03     # flushing-3d [m]
+OUTLET = "bottom-outlet"
+WIDTH = 0.025        # interface columns, 2h [m]
+RESULTS = Path(__file__).resolve().parent / "results"
+
+
+def summarise(path, label, per_width):
+    """Numbers of one run; volumes per metre of width (3D: divided by its thickness)."""
+    with open_run(path) as run:
+        attrs, times = run.attrs, run.times
+        last = run.frame(run.n_frames - 1)
+    hist = outlet_history(path, OUTLET)
+    vol = hist["volume"] / per_width
+    states = {name: int(np.sum(last["state"] == k)) for k, name in STATE_NAMES.items()}
+    limits = json.loads(attrs.get("dt_limit_steps", "{}"))
+    steps = int(attrs.get("steps", 0))
+    wall = float(attrs.get("wall_seconds", float("nan")))
+    n = int(attrs.get("fluid_particles", len(last["mass"])))
+    x0, z0 = bed_profile(path, 0.0)
+    x1, z1 = bed_profile(path, float(times[-1]))
+    near = (x1 > 0.3) & (x1 < 0.41)
+    return {"label": label, "t": float(times[-1]), "status": attrs.get("status", "running"),
+            "steps": steps, "wall_s": wall, "particles": n, "limits": limits,
+            "rate": n * steps / wall if wall > 0 else float("nan"),
+            "hist": hist, "volume": vol, "balance": mass_balance_error(hist), "states": states,
+            "profile0": (x0, z0), "profile": (x1, z1),
+            "lowering_near_intake": float(np.max(np.interp(x1[near], x0, z0) - z1[near])) if near.any() else 0.0,
+            "surface": water_surface(last, width=WIDTH)}
+
+
+def plot(runs, out, run2d):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(8, 4.5))
+    colours = {"2D": "C0", "3D": "C3"}
+    for r in runs:
+        c = colours[r["label"]]
+        ax.step(*r["profile"], where="mid", color=c, lw=2, label=f"{r['label']} bed, t = {r['t']:.3g} s")
+        ax.plot(*r["surface"], color=c, ls=":", label=f"{r['label']} water surface, t = {r['t']:.3g} s")
+    ax.step(*runs[0]["profile0"], where="mid", color="0.5", lw=1, label="bed, t = 0")
+    if runs[0]["t"] > 9.0:
+        x9, z9 = bed_profile(run2d, 9.0)
+        ax.step(x9, z9, where="mid", color="C0", lw=1, ls="--", label="2D bed, t = 9 s")
+    ax.axvspan(0.41, 0.44, 0.10 / 0.9, 0.20 / 0.9, color="C2", alpha=0.3, label="outlet buffer")
+    ax.set_xlim(0.0, 0.45)
+    ax.set_ylim(0.0, 0.9)
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("z [m]")
+    ax.set_title("Sediment flushing (paper sec. 5.1): bed profile and water surface")
+    ax.legend(fontsize=7, loc="center left")
+    fig.tight_layout()
+    fig.savefig(out / "flushing_profile.png", dpi=120)
+    plt.close(fig)
+
+    fig, ax = plt.subplots(figsize=(6, 4))
+    t_max = max(r["t"] for r in runs)
+    ax.plot([0, t_max], [0, Q0 * t_max], color="k", lw=1, label="q0 t")
+    for r in runs:
+        ax.plot(r["hist"]["time"], r["volume"], "o-", ms=3, color=colours[r["label"]], label=r["label"])
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("drained volume per metre of width [m$^2$]")
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(out / "flushing_drained.png", dpi=120)
+    plt.close(fig)
+
+    with open_run(run2d) as run:
+        if run.times[-1] < 9.0:
+            return
+        k = int(np.argmin(np.abs(run.times - 9.0)))
+        f = run.frame(k)
+        t9 = run.times[k]
+    keep = (f["mass"] > 0) & (f["state"] != 3)
+    x, z = f["points"][keep, 0], f["points"][keep, 1]
+    fig, axes = plt.subplots(1, 2, figsize=(9, 5), sharey=True)
+    for ax, values, name in ((axes[0], f["pressure"][keep] / 1e3, "pressure [kPa]"),
+                             (axes[1], np.linalg.norm(f["velocity"][keep], axis=1), "speed [m/s]")):
+        sc = ax.scatter(x, z, c=values, s=4, cmap="viridis")
+        fig.colorbar(sc, ax=ax, label=name)
+        ax.set_aspect("equal")
+        ax.set_xlabel("x [m]")
+    axes[0].set_ylabel("z [m]")
+    fig.suptitle(f"flushing-2d at t = {t9:.3g} s")
+    fig.tight_layout()
+    fig.savefig(out / "flushing_fields_9s.png", dpi=120)
+    plt.close(fig)
+
+
+def report(runs, command):
+    lines = ["# Sediment flushing: 2D and 3D runs", "",
+             f"Machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, one numba thread "
+             "(`NUMBA_NUM_THREADS=1`). Produced by:", "", "```", command, "```", "",
+             "| run | t reached [s] | status | particles | steps | dt limit (steps) | wall [s] | particle-steps/s |",
+             "|---|---|---|---|---|---|---|---|"]
+    for r in runs:
+        lim = ", ".join(f"{k} {v}" for k, v in sorted(r["limits"].items(), key=lambda kv: -kv[1]))
+        lines.append(f"| {r['label']} | {r['t']:.3g} | {r['status']} | {r['particles']} | {r['steps']} | "
+                     f"{lim} | {r['wall_s']:.0f} | {r['rate']:.3g} |")
+    lines += ["", "Drained volume per metre of width against q0 t (q0 = 7.9e-3 m2/s):", "",
+              "| t [s] | " + " | ".join(f"{r['label']} [m2]" for r in runs) + " | q0 t [m2] |",
+              "|---|" + "---|" * (len(runs) + 1)]
+    times = runs[0]["hist"]["time"]
+    for k, t in enumerate(times):
+        cells = []
+        for r in runs:
+            ht = r["hist"]["time"]
+            j = np.flatnonzero(np.isclose(ht, t))
+            cells.append(f"{r['volume'][j[0]]:.4g}" if len(j) else "")
+        lines.append(f"| {t:.3g} | " + " | ".join(cells) + f" | {Q0 * t:.4g} |")
+    lines += [""]
+    for r in runs:
+        hist = r["hist"]
+        sed = hist.get("volume:sediment", np.zeros(1))[-1] / (1.0 if r["label"] == "2D" else THICKNESS)
+        lines += [f"**{r['label']}** at t = {r['t']:.3g} s: mass balance |M_domain + M_drained - M0|/M0 "
+                  f"<= {r['balance']:.1e} over all frames; drained {r['volume'][-1]:.4g} m2/m "
+                  f"({r['volume'][-1] / (Q0 * r['t']) - 1:+.1%} against q0 t), of which sediment "
+                  f"{sed:.3g} m2/m; grain states {r['states']}; largest bed lowering within 0.11 m "
+                  f"of the intake {r['lowering_near_intake'] * 100:.1f} cm.", ""]
+    lines += ["![profile](flushing_profile.png)", "", "![drained](flushing_drained.png)", ""]
+    if (RESULTS / "flushing_fields_9s.png").exists():
+        lines += ["![fields at 9 s](flushing_fields_9s.png)", ""]
+    return "\n".join(lines)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--run2d", required=True, help="result folder (or run file) of flushing-2d")
+    ap.add_argument("--run3d", help="result folder (or run file) of flushing-3d, may be partial")
+    ap.add_argument("--out", default=str(RESULTS))
+    a = ap.parse_args(argv)
+    out = Path(a.out)
+    out.mkdir(parents=True, exist_ok=True)
+    runs = [summarise(a.run2d, "2D", 1.0)]
+    if a.run3d:
+        runs.append(summarise(a.run3d, "3D", THICKNESS))
+    plot(runs, out, a.run2d)
+    command = "python benchmarks/flushing.py " + " ".join(argv if argv is not None else sys.argv[1:])
+    (out / "FLUSHING.md").write_text(report(runs, command) + "\n")
+    print((out / "FLUSHING.md").read_text())
+
+
+if __name__ == "__main__":
+    main()
