@@ -73,7 +73,8 @@ def plot(runs, out, run2d):
     for r in runs:
         c = colours[r["label"]]
         ax.step(*r["profile"], where="mid", color=c, lw=2, label=f"{r['label']} bed, t = {r['t']:.3g} s")
-        ax.plot(*r["surface"], color=c, ls=":", label=f"{r['label']} water surface, t = {r['t']:.3g} s")
+        xs, zs = r["surface"]
+        ax.plot(xs[xs < 0.41], zs[xs < 0.41], color=c, ls=":", label=f"{r['label']} water surface, t = {r['t']:.3g} s")
     ax.step(*runs[0]["profile0"], where="mid", color="0.5", lw=1, label="bed, t = 0")
     if runs[0]["t"] > 9.0:
         x9, z9 = bed_profile(run2d, 9.0)

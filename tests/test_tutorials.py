@@ -23,6 +23,7 @@ EXPECTED = {
     "01_kernels_neighbours_dam_break.py": ["dam_break_front.png", "kernels.png"],
     "03_walls.py": ["walls_signed_distance.png", "walls_integrals.png", "walls_tilted_profiles.png"],
     "04_sod_to_underwater_charge.py": ["sod.png", "crown_gauges.png", "crown_pressure.png"],
+    "05_sediment_flushing.py": ["shields_curves.png", "flushing_profile.png"],
 }
 
 
