@@ -41,6 +41,7 @@ class Rates(NamedTuple):
     swp: np.ndarray    # sum W p [Pa]: dummy walls' extrapolation; fluid: semi-analytic wall pressure
     swr: np.ndarray    # walls: sum_f W rho_f (x_w - x_f) [kg/m2], (N, D)
     swv: np.ndarray    # walls: sum_f W v_f [m/s], (N, D)
+    om: np.ndarray     # semi-analytic walls: the wall's share Omega_i of the support [-]
 
 
 FIELD_SHAPES = {  # name -> vector?   (used by allocate)
@@ -49,7 +50,7 @@ FIELD_SHAPES = {  # name -> vector?   (used by allocate)
 }
 RATE_SHAPES = {
     "drho": False, "dv": True, "de": False, "xsph": True, "sw": False,
-    "sp": False, "swp": False, "swr": True, "swv": True,
+    "sp": False, "swp": False, "swr": True, "swv": True, "om": False,
 }
 ALWAYS = ("x", "v", "m", "rho", "p", "c", "phase", "drho", "dv")
 

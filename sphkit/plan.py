@@ -195,9 +195,6 @@ def assemble(scene: Scene) -> Plan:
 
     plan.stages.append(MapStage("equation of state", tuple(
         MapItem((k,), EosOp(p.eos, "pressure")) for k, p in enumerate(phases))))
-    if plan.sediment is not None:
-        # grain states first: held grains (hidden, exposed) need no wall integrals
-        plan.stages += plan.sediment.state_stages()
     if boundary is not None:
         ref = names.index(scene.walls.fluid)
         plan.stages += boundary.stages(wall_phase=nfp, fluid_phases=fluid, eos=phases[ref].eos,
@@ -213,16 +210,23 @@ def assemble(scene: Scene) -> Plan:
         smoothed = []
     if smoothed:
         w0 = kernel.sigma(scene.dimension) / h**scene.dimension * kernel.bodies(scene.dimension)[0](0.0)
+        sums, update = (boundary.smoothing_terms(scene.gravity) if boundary is not None
+                        else (PressureSmoothingSum(), PressureSmoothing))
         plan.stages.append(GatherStage("pressure smoothing sums", "fluid",
-                                       (PairRule(tuple(smoothed), everyone, (PressureSmoothingSum(),)),),
+                                       (PairRule(tuple(smoothed), everyone, (sums,)),),
                                        zero=("sw", "sp")))
         items = []
         for k in smoothed:
             p = phases[k]
-            items.append(MapItem((k,), PressureSmoothing(
+            items.append(MapItem((k,), update(
                 theta_p=p.pressure_smoothing, c0=p.eos.reference_sound_speed(), h=h, w0=w0)))
             items.append(MapItem((k,), EosOp(p.eos, "density")))
         plan.stages.append(MapStage("pressure smoothing", tuple(items)))
+
+    if plan.sediment is not None:
+        # after smoothing, which must not change the bed grains' lithostatic pressure;
+        # the wall integrals use the states of the previous evaluation
+        plan.stages += plan.sediment.state_stages()
 
     rules = []
     for k, a in enumerate(phases):

@@ -349,8 +349,9 @@ def test_erodible_sediment_stages_and_order():
     from sphkit.terms.interface import PressureGradientInterface
     plan = _plan(sediment_tank())
     names = [s.name for s in plan.stages]
-    # grain states right after the EOS: wall integrals skip held grains, smoothing sees them
-    assert names[:3] == ["equation of state", "erosion criterion (Shields)", "sediment interface"]
+    k = names.index("balance equations")
+    # after smoothing (which must leave the bed grains' lithostatic pressure alone)
+    assert names[k - 2:k] == ["erosion criterion (Shields)", "sediment interface"]
     assert names[-1] == "bed grains held"
     assert all(isinstance(s, SedimentStage) for s in plan.stages if s.name in SEDIMENT_STAGES)
     assert {"erosion criterion (Shields)", "bed interface (columns)", "bed pressure (lithostatic)",

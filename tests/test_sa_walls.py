@@ -146,8 +146,9 @@ def test_plan_of_semi_analytic_walls_has_no_wall_phase():
     names = plan.term_names()
     assert {"semi-analytic wall integrals", "wall continuity", "wall pressure",
             "wall artificial viscosity", "wall elastic reaction"} <= names
-    assert not any("smoothing" in n for n in names)       # switched off, with a note:
-    assert any("pressure smoothing of water is switched off" in n for n in plan.notes)
+    # the scene's pressure smoothing (0.2) in its wall-aware form
+    assert {"pressure smoothing (sums, hydrostatic shift)", "pressure smoothing (semi-analytic walls)"} <= names
+    assert not plan.notes
     assert not any("laminar" in n for n in names)
     kinds = [s["kind"] for s in plan.to_dict()["stages"]]
     assert kinds.count("wall") == 2
@@ -288,13 +289,15 @@ def test_a_block_thrown_at_a_wall_bounces_without_crossing_it():
     assert sim.F.v[: sim.n_fluid, 0].mean() > -0.5            # the block no longer moves left
 
 
-def test_short_hydrostatic_run_keeps_the_pressure():
-    """1.5 s at dx = 0.05 with semi-analytic walls (no pressure smoothing): nothing crosses
-    a wall, and the pressure averaged over the last 0.5 s (the start-up acoustic
-    oscillation averages out) stays within 6 % (rms) of rho g (H - y). Measured: 4.5 %
-    (dummy particles with smoothing 0.2: 2.3 %); without smoothing the particle-scale
-    pressure noise of WCSPH stays in the average."""
-    scene = load_scene("hydrostatic-2d", ["walls.model=semi-analytic", "numerics.dx=0.05"])
+@pytest.mark.parametrize("theta, bound", [(0.0, 0.06), (0.2, 0.02)])
+def test_short_hydrostatic_run_keeps_the_pressure(theta, bound):
+    """1.5 s at dx = 0.05 with semi-analytic walls: nothing crosses a wall, and the
+    pressure averaged over the last 0.5 s (the start-up acoustic oscillation averages
+    out) stays within the bound (rms) of rho g (H - y). Measured: 4.2 % without pressure
+    smoothing (the particle-scale noise of WCSPH stays in the average), 1.1 % with the
+    wall-aware smoothing at theta_p = 0.2 (dummy particles with smoothing 0.2: 2.3 %)."""
+    scene = load_scene("hydrostatic-2d", ["walls.model=semi-analytic", "numerics.dx=0.05",
+                                          f"phases.water.pressure_smoothing={theta}"])
     sim = Simulation(scene)
     n = sim.n_fluid
     p_sum, y_sum, k = np.zeros(n), np.zeros(n), 0
@@ -307,7 +310,8 @@ def test_short_hydrostatic_run_keeps_the_pressure():
             y_sum += sim.F.x[:n, 1]
             k += 1
     err = (p_sum / k - 1000 * 9.81 * (1.0 - y_sum / k)) / (1000 * 9.81)
-    assert np.sqrt(np.mean(err**2)) < 0.06
+    print(f"theta_p {theta}: rms {np.sqrt(np.mean(err**2)):.4f}")
+    assert np.sqrt(np.mean(err**2)) < bound
 
 
 def test_penetration_is_reported():

@@ -453,8 +453,8 @@ def test_flushing_2d_scene_counts_and_plan():
     from sphkit.scene import load_scene
     scene = load_scene("flushing-2d")
     sim = Simulation(scene)
-    assert sim.n == sim.n_fluid == 3280 + 12         # ~3300 (paper) + the outlet buffer; SA walls
-    assert sim.sediment.counts() == {"hidden": 574, "exposed": 82, "eroded": 0, "drained": 0}
+    assert sim.n == sim.n_fluid == 3280 + 12 + 18    # ~3300 (paper): tank + outlet buffer; SA walls
+    assert sim.sediment.counts() == {"hidden": 586, "exposed": 88, "eroded": 0, "drained": 0}
     names = [s.name for s in sim.plan.stages]
     assert {"erosion criterion (Shields)", "sediment interface", "bed grains held",
             "drained particles held", "semi-analytic wall integrals"} <= set(names)
@@ -475,11 +475,11 @@ def test_flushing_2d_smoke():
 
 
 def test_flushing_3d_scene_counts():
-    """3 layers of the 2D section (9840 ~ 9900 particles), columns as x-y squares."""
+    """3 layers of the 2D section (9930 ~ 9900 particles), columns as x-y squares."""
     from sphkit.scene import load_scene
     sim = Simulation(load_scene("flushing-3d"))
-    assert sim.n == sim.n_fluid == 3 * (3280 + 12)
-    assert sim.sediment.counts() == {"hidden": 3 * 574, "exposed": 3 * 82, "eroded": 0, "drained": 0}
+    assert sim.n == sim.n_fluid == 3 * (3280 + 12 + 18)
+    assert sim.sediment.counts() == {"hidden": 3 * 586, "exposed": 3 * 88, "eroded": 0, "drained": 0}
     assert sim.sediment.ncol.tolist() == [36, 10]          # (0.8 + 0.1) / 2h, (0.13 + 0.1) / 2h
 
 

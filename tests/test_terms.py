@@ -183,6 +183,36 @@ def test_pressure_smoothing_equals_numpy_twin():
     np.testing.assert_allclose(F.rho[:n], eos.density(p_expected[:n]), rtol=1e-12)
 
 
+def test_pressure_smoothing_next_to_semi_analytic_walls_equals_numpy_twin():
+    """The wall-aware form (sphkit.terms.smoothing): neighbours' pressures shifted
+    hydrostatically to x_i, the wall's share Omega_i in the support, and only a
+    support deficit (free surface) pulls towards p_ref."""
+    from sphkit.scene import load_scene
+    scene = load_scene("hydrostatic-2d", ["walls.model=semi-analytic", "numerics.dx=0.1",
+                                          "phases.water.pressure_smoothing=0.2"])
+    sim = Simulation(scene)
+    _perturb(sim, 5, dx=0.1)
+    sim.dt_prev = 1e-3
+    F, n = sim.F, sim.n_fluid
+    eos, h = sim.scene.phases[0].eos, sim.scene.h
+    p0 = eos.pressure(F.rho.copy())
+    dx, r, mask, W, dW = _pairs(sim)
+    V = F.m / F.rho
+    k = sim.plan.kernel
+    w0 = float(k.W(np.array([0.0]), h, 2)[0])
+    g = np.array([0.0, -9.81])
+    S = (V[None, :] * W).sum(1) + V * w0
+    shifted = p0[None, :] + F.rho[None, :] * (dx @ g) - p0[:, None]     # p_j + rho_j g.(x_i - x_j) - p_i
+    dp = (V[None, :] * W * shifted).sum(1)
+    sim.evaluate()
+    omega = sim.R.om[:n].copy()
+    assert omega.max() > 0.3 and omega.min() == 0.0      # walls next to some particles only
+    theta = 0.2 * eos.reference_sound_speed() * 1e-3 / h
+    p_expected = p0 + theta * (dp + (0.0 - p0) * np.maximum(0.0, 1 - S - omega))
+    np.testing.assert_allclose(F.p[:n], p_expected[:n], rtol=1e-12, atol=1e-9)
+    np.testing.assert_allclose(F.rho[:n], eos.density(p_expected[:n]), rtol=1e-12)
+
+
 def test_results_do_not_depend_on_thread_count():
     import numba
     raw = liquid_box(alpha=0.2, viscosity=1.0, gravity=(0.0, -9.81), walls=True, n=10)

@@ -152,6 +152,9 @@ print(f"p = {p_bottom:.0f} Pa (water alone: {1000 * 9.80665 * 0.64:.0f} Pa)")
 # 3 dx long, longer than the kernel support) slides out as a plug at
 # u_b = q0 L_b / V_b, where V_b is the volume of water in it, corrected so that the
 # drained volume follows q0 t; particles beyond the buffer are drained and counted.
+# At the start the buffer holds water above the bed level and bed grains below it (the
+# bed runs on into the outlet channel): an empty buffer would leave the bed face at the
+# opening standing against a void.
 
 # %%
 def flushing_scene(dx=DX, t_end=T_END):
@@ -166,7 +169,8 @@ def flushing_scene(dx=DX, t_end=T_END):
                 "eos": {"law": "linear", "rho0": 1750.0, "eps": 1.75e6},
                 "viscosity": 750.0,                                  # eroded state [Pa s]
                 "artificial_viscosity": {"alpha": 0.2, "beta": 0.0}, "pressure_smoothing": 0.2,
-                "regions": [{"shape": "box", "lower": [0.0, 0.0], "upper": [0.41, 0.165]}],
+                "regions": [{"shape": "box", "lower": [0.0, 0.0], "upper": [0.41, 0.165]},
+                            {"shape": "box", "lower": [0.41, 0.10], "upper": [0.41 + buffer, 0.165]}],
                 "erosion": {"model": "shields", "curve": "manenti", "d50": 1.0e-4,
                             "porosity": 0.53, "roughness_factor": 3.0, "angle_of_repose_deg": 30.0}}
     return {

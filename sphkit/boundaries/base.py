@@ -10,7 +10,9 @@ A wall model tells the assembler:
 - ``fluid_pair_terms()``: extra pair terms between fluid particles that the wall terms
   need (e.g. the kernel-gradient sum of semi-analytic walls);
 - ``supports_pressure_smoothing``: if False, the assembler leaves pressure smoothing out
-  (with a note in the plan);
+  (with a note in the plan); ``smoothing_terms(gravity)``: the gather term and the
+  update term class of pressure smoothing next to these walls (default: the paper's
+  eq. 7, :mod:`sphkit.terms.smoothing`);
 - ``rate_stages(phases)``: stages after the balance-equation sums (wall terms that are not
   pair sums);
 
@@ -46,6 +48,10 @@ class BoundaryModel:
 
     def fluid_pair_terms(self, gravity):
         return ()
+
+    def smoothing_terms(self, gravity):
+        from ..terms.smoothing import PressureSmoothing, PressureSmoothingSum
+        return PressureSmoothingSum(), PressureSmoothing
 
     def rate_stages(self, phases):
         return []

@@ -34,12 +34,17 @@ pressure to particle i, which makes M g a non-conservative (curl-carrying) force
 walls; with it and without pressure smoothing our hydrostatic tank gained energy until it
 blew up (measured, see the closing note of issue 3).
 
-Pressure smoothing (Manenti et al. eq. 7) is not supported with these walls: the plan
-switches it off with a note. With the wall's share in the smoothing sums (S_i += Omega and
-the hydrostatic part dp_i += rho_i g . int_V' (x - x_i) W) the tank at rest went unstable
-within 4 s at dx = 0.04 (rms pressure error 23 %, KE 4 J/m and growing); smoothing only
-the particles whose support misses the walls blew up at dx = 0.05 after 0.58 s; without
-smoothing it settles (KE 7e-6 J/m after 32 s at dx = 0.04).
+Pressure smoothing (Manenti et al. eq. 7) runs in a wall-aware form
+(:mod:`sphkit.terms.smoothing`): the neighbours' pressures are shifted hydrostatically to
+x_i, the wall's share Omega_i completes the support, and only a support deficit (a free
+surface) pulls towards p_ref. Measured on the tanks at rest (dx = 0.04 m, 32 s,
+theta_p = 0.2; benchmarks/results/WALLS_RESULTS.md): rms / max pressure error 0.5 / 2.1 %
+(flat), 1.0 / 2.2 % (tilted), 3.0 / 4.7 % (wedge), against 4.9 / 30, 3.9 / 19 and
+16 / 148 % without smoothing. Two earlier forms failed: the paper's eq. 7 with the wall's
+share in S_i and the hydrostatic wall part rho_i g . int_V' (x - x_i) W went unstable
+within 4 s (23 % rms); without the clamp, the slight over-completeness of the support at
+a wall (S_i + Omega_i = 1.03 on the first row) pushed the floor pressure up every step
+and the tank oscillated (58 % rms at 8 s).
 
 The artificial viscosity acts on the normal velocity whether the particle approaches or
 leaves (as in SPHERA); its beta part is not applied at walls. Walls may slide in their own
@@ -60,6 +65,7 @@ from numba import prange
 
 from ..outlets import inside_outlets
 from ..stages import WallStage
+from ..terms.smoothing import PressureSmoothingSumHydrostatic, PressureSmoothingWalls
 from ..terms.base import Term
 from ..vec import dot, like
 from . import wall_geometry as wg
@@ -76,6 +82,7 @@ class SAIntegrals(Term):
     order: int
     name = "semi-analytic wall integrals"
     kind = "wall"
+    writes = ("om",)
     equation = "Omega, G, M, L, TL, TLn over V' (support beyond the wall)"
     reference = "Di Monaco et al. 2011 sec. 3"
 
@@ -348,7 +355,9 @@ def _integrals_row(i, x, A, B, T, N, PN, lo, inv, dims, off, idx, h, kid, R, ord
 def _integrals(n, x, held, A, B, T, N, PN, lo, inv, dims, off, idx, h, kid, R, order,
                group, open_edge, tab, V, om, G, M, L, TL, TLn, zeta, uw):
     """Integrals of every fluid particle; held ones (bed grains, drained particles, whose
-    rates are zeroed anyway) get zeros (omega = 0: no wall terms)."""
+    rates are zeroed anyway) get zeros (omega = 0: no wall terms). The grain states are
+    those of the previous evaluation (the sediment stages run after the wall integrals),
+    so a grain eroded in this evaluation gets its wall terms from the next one on."""
     for i in prange(n):
         if held[i]:
             om[i] = 0.0
@@ -435,7 +444,7 @@ class SemiAnalyticWall(BoundaryModel):
     order: int = 4
     name = "semi-analytic (Di Monaco et al. 2011)"
     has_particles = False
-    supports_pressure_smoothing = False
+    supports_pressure_smoothing = True
 
     def __post_init__(self):
         if self.slip not in ("no-slip", "free-slip"):
@@ -451,6 +460,11 @@ class SemiAnalyticWall(BoundaryModel):
 
     def fluid_pair_terms(self, gravity):
         return (SAWallPressureSums(g=tuple(gravity)),)
+
+    def smoothing_terms(self, gravity):
+        """Hydrostatically shifted sums and the wall's share Omega_i in the support
+        (sphkit.terms.smoothing)."""
+        return PressureSmoothingSumHydrostatic(g=tuple(gravity)), PressureSmoothingWalls
 
     def rate_stages(self, phases):
         terms = [SAContinuity(), SAPressure(), SAReaction()]
@@ -513,7 +527,7 @@ class SemiAnalyticRuntime:
         A, B, T, PN = wg.element_arrays(g)
         self._geo = (A, B, T, np.ascontiguousarray(g.N), PN, self.grid.lo, 1.0 / self.grid.cell,
                      self.grid.dims, self.grid.offsets, self.grid.index)
-        self.omega = np.zeros(n)
+        self.omega = sim.R.om if len(sim.R.om) == n else np.zeros(n)   # the wall's share
         self.G = np.zeros((n, d))
         self.M = np.zeros((n, d, d))
         self.TL, self.TLn = np.zeros((n, d, d)), np.zeros((n, d, d))

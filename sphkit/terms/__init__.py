@@ -4,12 +4,14 @@ from .continuity import Continuity, ContinuityVolume
 from .energy import EnergyEquation
 from .gravity import Gravity
 from .momentum import ArtificialViscosity, PressureGradient
-from .smoothing import PressureSmoothing, PressureSmoothingSum
+from .smoothing import (PressureSmoothing, PressureSmoothingSum, PressureSmoothingSumHydrostatic,
+                        PressureSmoothingWalls)
 from .viscosity import LaminarViscosity, LaminarViscosityWall
 from .xsph import XSPH
 
 __all__ = [
     "Term", "Continuity", "ContinuityVolume", "EnergyEquation", "Gravity", "ArtificialViscosity",
-    "PressureGradient", "PressureSmoothing", "PressureSmoothingSum", "LaminarViscosity",
+    "PressureGradient", "PressureSmoothing", "PressureSmoothingSum", "PressureSmoothingSumHydrostatic",
+    "PressureSmoothingWalls", "LaminarViscosity",
     "LaminarViscosityWall", "XSPH",
 ]

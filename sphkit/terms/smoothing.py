@@ -6,6 +6,20 @@
 then rho_i follows from the phase's equation of state. V_j = m_j/rho_j [m^3]. The last
 term pulls particles with an incomplete kernel support (free surface) toward p_ref.
 The paper uses theta_p = 0.2. dt is the previous time step [s].
+
+With semi-analytic walls the kernel support is completed by the wall continuum, not by
+particles, so two changes keep a tank at rest at rest (:class:`PressureSmoothingSumHydrostatic`,
+:class:`PressureSmoothingWalls`):
+
+    dp_i = sum_j V_j W_ij (p_j + rho_j g . (x_i - x_j) - p_i)      (hydrostatic shift)
+    S_i  = V_i W(0) + sum_j V_j W_ij + Omega_i                      (the wall's share)
+
+The shift smooths only the departure from hydrostatics, so the one-sided support next
+to a floor no longer pulls the pressure down (it does by rho g times the first moment of
+the missing support), and the wall's share Omega_i (sphkit.boundaries.semi_analytic)
+stops the free-surface pull at walls. The wall itself contributes Omega_i (pw_i - p_i)
+with pw_i the hydrostatic extrapolation of the neighbours, which is zero in the mean, so
+it is left out. Without these changes a tank at rest went unstable (semi_analytic.py).
 """
 from __future__ import annotations
 
@@ -13,6 +27,7 @@ from dataclasses import dataclass
 
 from numba import njit
 
+from ..vec import dot, like
 from .base import Term
 
 
@@ -39,6 +54,36 @@ class PressureSmoothingSum(Term):
     body = _smoothing_pair
     equation = "dp_i = sum_j V_j W_ij (p_j - p_i),  S_i = sum_j V_j W_ij"
     reference = "Manenti et al. eq. 7"
+
+
+@njit(inline="always")
+def _smoothing_pair_hydrostatic(dx, r, w, dw, P, m_i, m_j, rho_i, rho_j, p_i, p_j):
+    """P = g (D components); dx = x_i - x_j."""
+    vw = m_j / rho_j * w
+    return vw, vw * (p_j + rho_j * dot(like(P, dx), dx) - p_i)
+
+
+@njit(inline="always")
+def _smoothing_particle_walls(P, sw_i, sp_i, m_i, rho_i, p_i, om_i):
+    """P = (theta_p c0 dt / h, p_ref, W(0)); the wall's share om_i completes S_i."""
+    deficit = max(0.0, 1.0 - (sw_i + m_i / rho_i * P[2] + om_i))
+    return p_i + P[0] * (sp_i + (P[1] - p_i) * deficit)
+
+
+@dataclass(frozen=True, kw_only=True)
+class PressureSmoothingSumHydrostatic(Term):
+    """Gather part of pressure smoothing next to semi-analytic walls; g [m/s2]."""
+
+    g: tuple[float, ...]
+    name = "pressure smoothing (sums, hydrostatic shift)"
+    reads = ("m", "rho", "p")
+    writes = ("sw", "sp")
+    body = _smoothing_pair_hydrostatic
+    equation = "dp_i = sum_j V_j W_ij (p_j + rho_j g.(x_i - x_j) - p_i),  S_i = sum_j V_j W_ij"
+    reference = "Manenti et al. eq. 7, shifted hydrostatically (sphkit.terms.smoothing)"
+
+    def params(self):
+        return tuple(float(a) for a in self.g)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -68,3 +113,14 @@ class PressureSmoothing(Term):
 
     def describe(self):
         return f"{super().describe()} with theta_p = {self.theta_p:g}"
+
+
+@dataclass(frozen=True, kw_only=True)
+class PressureSmoothingWalls(PressureSmoothing):
+    """:class:`PressureSmoothing` with the semi-analytic wall's share Omega_i in S_i."""
+
+    name = "pressure smoothing (semi-analytic walls)"
+    reads = ("sw", "sp", "m", "rho", "p", "om")
+    body = _smoothing_particle_walls
+    equation = ("p_i <- p_i + theta_p (c0 dt/h) [dp_i + (p_ref - p_i) max(0, 1 - S_i - Omega_i)]; "
+                "rho_i from the EOS")
