@@ -367,6 +367,20 @@ def test_outlet_record_in_run_file(tmp_path):
     total = vals[:, 1] + vals[:, 2] + vals[:, 5]
     assert np.allclose(total, total[0], rtol=1e-13, atol=0.0)
     assert vals[-1, 1] > 0.0
+    # the readers of sphkit.validation.flushing give the same numbers
+    from sphkit.io import open_run
+    from sphkit.validation.flushing import bed_profile, mass_balance_error, outlet_history, water_surface
+    hist = outlet_history(tmp_path, "gate")
+    assert np.array_equal(hist["time"], vals[:, 0])
+    assert np.array_equal(hist["mass"], vals[:, 1] + vals[:, 2])
+    assert np.array_equal(hist["volume"], vals[:, 3] + vals[:, 4])
+    assert mass_balance_error(hist) < 1e-13
+    x0, z0 = bed_profile(tmp_path, 0.0)
+    assert len(x0) == 8 and np.allclose(z0, 0.025)           # 0.2 m of bed in columns of 2h; 3 rows
+    assert np.all(np.diff(x0) > 0)
+    with open_run(tmp_path) as run:
+        xs, zs = water_surface(run.frame(0), width=0.025)
+    assert np.allclose(zs[(xs > 0.0) & (xs < 0.2)], 0.065)    # top water row, 0.03 + 0.04 - dx/2
 
 
 def test_resume_keeps_states_outlets_and_tables(tmp_path):

@@ -142,14 +142,15 @@ for name, pts in {"concave corner (inside a box)": [[0, 1], [0, 0], [1, 0]],
 # %% [markdown]
 # ## 3. The two models side by side
 #
-# The same scene runs with either model by one key, `walls.model`. Each model at its best
-# setting: dummy particles with the paper's pressure smoothing (theta_p = 0.2), semi-
-# analytic walls without it (with it the tank at rest was unstable near the walls — see
-# the docstring of `sphkit/boundaries/semi_analytic.py`).
+# The same scene runs with either model by one key, `walls.model`, both with the paper's
+# pressure smoothing (theta_p = 0.2). Next to semi-analytic walls the smoothing runs in a
+# wall-aware form: neighbours' pressures shifted hydrostatically, the wall's share Omega
+# in the support (`sphkit/terms/smoothing.py`; the paper's plain form made the tank at
+# rest unstable next to these walls, see `sphkit/boundaries/semi_analytic.py`).
 
 # %%
 results = {}
-for model, smoothing in (("dummy-particles", 0.2), ("semi-analytic", 0.0)):
+for model, smoothing in (("dummy-particles", 0.2), ("semi-analytic", 0.2)):
     scene = load_scene("hydrostatic-tilted-2d", [f"walls.model={model}", f"numerics.dx={DX}",
                                                  f"phases.water.pressure_smoothing={smoothing}",
                                                  f"output.dt={T_END / 4}"])
