@@ -31,7 +31,8 @@ def time_step_limits(sim) -> dict[str, float]:
     if held is not None:
         signal = signal[~held]
         free = ~(held | prescribed)
-    limits = {"cfl": sim.plan.scene.cfl * h / float(np.max(signal, initial=0.0))}
+    fastest = float(np.max(signal, initial=0.0))          # 0 only if every particle is held
+    limits = {"cfl": sim.plan.scene.cfl * h / fastest if fastest > 0 else np.inf}
     a2 = np.einsum("ij,ij->i", R.dv[:n], R.dv[:n])
     if held is not None:
         a2 = a2[free]

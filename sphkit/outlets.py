@@ -63,7 +63,8 @@ class DrainedHold(Term):
     kind = "outlet"
     equation = ("after each step, particles inside an outlet box (past its buffer, if it has a "
                 "discharge q0) are drained (mass counted, m = 0, v = 0) and their rates are zero; "
-                "buffer particles get v = u_b d, u_b = (q0 + (q0 t - V_d) q0 / V_b) L_b / V_b, and dv = 0")
+                "buffer particles get v = u_b d, u_b = max(0, q0 + (q0 t - V_d) q0 / V_b) L_b / V_b, "
+                "and dv = 0")
     reference = "paper sec. 3.1 (bottom outlet); mass balance sum m + drained = M0"
 
     def describe(self):

@@ -8,18 +8,22 @@ term pulls particles with an incomplete kernel support (free surface) toward p_r
 The paper uses theta_p = 0.2. dt is the previous time step [s].
 
 With semi-analytic walls the kernel support is completed by the wall continuum, not by
-particles, so two changes keep a tank at rest at rest (:class:`PressureSmoothingSumHydrostatic`,
+particles, so three changes keep a tank at rest at rest (:class:`PressureSmoothingSumHydrostatic`,
 :class:`PressureSmoothingWalls`):
 
     dp_i = sum_j V_j W_ij (p_j + rho_j g . (x_i - x_j) - p_i)      (hydrostatic shift)
     S_i  = V_i W(0) + sum_j V_j W_ij + Omega_i                      (the wall's share)
+    p_i <- p_i + theta_p (c0 dt / h) [ dp_i + (p_ref - p_i) max(0, 1 - S_i) ]
 
 The shift smooths only the departure from hydrostatics, so the one-sided support next
 to a floor no longer pulls the pressure down (it does by rho g times the first moment of
 the missing support), and the wall's share Omega_i (sphkit.boundaries.semi_analytic)
 stops the free-surface pull at walls. The wall itself contributes Omega_i (pw_i - p_i)
 with pw_i the hydrostatic extrapolation of the neighbours, which is zero in the mean, so
-it is left out. Without these changes a tank at rest went unstable (semi_analytic.py).
+it is left out. Only a deficit (a free surface) pulls towards p_ref: on the first row at
+a wall the lattice over-fills the support (S_i = 1.03), and that excess, times the full
+depth pressure, pushed the floor pressure up every step. Without these changes a tank at
+rest went unstable (semi_analytic.py gives the measurements).
 """
 from __future__ import annotations
 
