@@ -355,11 +355,13 @@ def _integrals_row(i, x, A, B, T, N, PN, lo, inv, dims, off, idx, h, kid, R, ord
 def _integrals(n, x, held, A, B, T, N, PN, lo, inv, dims, off, idx, h, kid, R, order,
                group, open_edge, tab, V, om, G, M, L, TL, TLn, zeta, uw):
     """Integrals of every fluid particle; held ones (bed grains, drained particles, whose
-    rates are zeroed anyway) get zeros (omega = 0: no wall terms). The grain states are
+    rates are zeroed anyway) and those whose grid cell lists no element get zeros
+    (omega = 0: no wall terms; zeta = inf). The grain states are
     those of the previous evaluation (the sediment stages run after the wall integrals),
     so a grain eroded in this evaluation gets its wall terms from the next one on."""
     for i in prange(n):
-        if held[i]:
+        c = wg.cell_of(x, i, lo, inv, dims)
+        if held[i] or c < 0 or off[c + 1] == off[c]:       # held, or no element near
             om[i] = 0.0
             L[i] = 0.0
             zeta[i] = np.inf
@@ -429,8 +431,9 @@ def _rates_row(i, v, m, rho, p, c, phase, mu, drho, dv, de, om, G, M, L, TL, TLn
 def _rates(n, v, m, rho, p, c, phase, mu, drho, dv, de, om, G, M, L, TL, TLn, zeta, uw,
            sw, swp, alpha, gas, g, slip, h, w0, zmin):
     for i in prange(n):
-        _rates_row(i, v, m, rho, p, c, phase, mu, drho, dv, de, om, G, M, L, TL, TLn, zeta, uw,
-                   sw, swp, alpha, gas, g, slip, h, w0, zmin)
+        if om[i] > 0.0:         # a wall within the support (the call itself costs per array)
+            _rates_row(i, v, m, rho, p, c, phase, mu, drho, dv, de, om, G, M, L, TL, TLn, zeta,
+                       uw, sw, swp, alpha, gas, g, slip, h, w0, zmin)
 
 
 # ---- the model -------------------------------------------------------------------------

@@ -20,6 +20,7 @@ import hashlib
 import importlib.util
 import inspect
 import os
+import re
 import sys
 from pathlib import Path
 
@@ -75,9 +76,24 @@ def _owner(name):
     raise KeyError(f"unknown field {name!r}")
 
 
+def _local(name):
+    """The local variable a generated function binds field ``name``'s array to."""
+    return f"{_owner(name)}_{name}"
+
+
+def _bindings(body, indent):
+    """Lines binding every field array the body uses to a local (``F_x = F.x``), once at
+    the top of the function: reading an array out of the F/R named tuples inside a loop
+    costs a reference-count update per access, and passing them to a function per
+    particle one per array (measured: the EOS stage of flushing-2d took 1 ms for 3310
+    particles, 0.04 ms with the arrays bound once)."""
+    used = sorted(set(re.findall(r"\b([FR])_(\w+)\b", "\n".join(body))))
+    return [f"{indent}{o}_{n} = {o}.{n}" for o, n in used]
+
+
 def _value(name, row, dim):
     """Source of the value of field ``name`` at ``row``: a scalar or a D-tuple."""
-    arr = f"{_owner(name)}.{name}"
+    arr = _local(name)
     if name in VECTOR_FIELDS:
         return "(" + ", ".join(f"{arr}[{row}, {d}]" for d in range(dim)) + ",)"
     return f"{arr}[{row}]"
@@ -94,7 +110,7 @@ def _accumulate(target, expr, name):
 
 
 def _store(name, row, expr, dim, op):
-    arr = f"{_owner(name)}.{name}"
+    arr = _local(name)
     if name in VECTOR_FIELDS:
         return [f"{arr}[{row}, {d}] {op} {expr}[{d}]" for d in range(dim)]
     return [f"{arr}[{row}] {op} {expr}"]
@@ -120,12 +136,11 @@ def _gather_source(k, stage: GatherStage, dim, imp, kernel_bodies, n_phases, par
     writes = sorted({f for t in terms for f in t.writes})
     slots = sorted({param_index[id(t)] for t in terms})
     I1, I2, I3 = " " * 4, " " * 8, " " * 12
-    L = [f"@njit(cache=True)", f"def row_{k}(i, {args}):", f"{I1}pi = F.phase[i]",
-         f"{I1}x_i = {_value('x', 'i', dim)}"]
+    L = [f"{I1}pi = F_phase[i]", f"{I1}x_i = {_value('x', 'i', dim)}"]
     L += [f"{I1}{f}_i = {_value(f, 'i', dim)}" for f in reads]
     L += [f"{I1}P{n} = PP[{n}]" for n in slots]
     L += [f"{I1}a_{f} = {_zero(f, dim)}" for f in writes]
-    L += [f"{I1}for jj in range(off[i], off[i + 1]):", f"{I2}j = idx[jj]", f"{I2}pj = F.phase[j]"]
+    L += [f"{I1}for jj in range(off[i], off[i + 1]):", f"{I2}j = idx[jj]", f"{I2}pj = F_phase[j]"]
     L += [I2 + line for line in _pair_vector(dim, imp, period)]
     L += [f"{I2}r = np.sqrt(dot(dx, dx))", f"{I2}if r == 0.0:", f"{I2}    continue",
           f"{I2}q = r * inv_h", f"{I2}if q >= {support!r}:", f"{I2}    continue",
@@ -150,6 +165,7 @@ def _gather_source(k, stage: GatherStage, dim, imp, kernel_bodies, n_phases, par
                 L += [f"{I3}{_accumulate('a_' + f, f't[{n}]', f)}" for n, f in enumerate(term.writes)]
     for f in writes:
         L += [I1 + line for line in _store(f, "i", f"a_{f}", dim, "+=")]
+    L = [f"@njit(cache=True)", f"def row_{k}(i, {args}):"] + _bindings(L, I1) + L
     L += ["", "",
           f"@njit(parallel=True, cache=True)",
           f"def stage_{k}(start, stop, {args}):",
@@ -159,41 +175,41 @@ def _gather_source(k, stage: GatherStage, dim, imp, kernel_bodies, n_phases, par
 
 
 def _map_source(k, stage: MapStage, imp, param_index, dim):
-    # The per-particle work lives in a serial function called from the prange loop:
-    # numba 0.68 silently drops stores such as ``F.p[i] = ...`` written (or inlined)
-    # directly in a prange body; called functions are not affected. The NumPy-twin tests
-    # in tests/test_terms.py guard this.
+    # Each item is a serial loop over one phase's rows [start, stop). (numba 0.68 silently
+    # drops stores such as ``F.p[i] = ...`` written directly in a prange body; these
+    # loops are serial, and the NumPy-twin tests in tests/test_terms.py guard them.)
     rows, calls = [], []
+    I2 = " " * 8
     for n, item in enumerate(stage.items):
         pidx = param_index[id(item.op)]
         op = item.op
-        rows += [f"@njit(cache=True)", f"def item_{k}_{n}(i, F, R, PP):"]
+        body = []
         if isinstance(op, EosOp):
-            e = "F.e[i]" if op.eos.needs_energy else "0.0"
+            e = "F_e[i]" if op.eos.needs_energy else "0.0"
             eos, P = op.eos, f"PP[{pidx}]"
             fused = getattr(eos, "state_body" if op.direction == "pressure" else "density_state_body", None)
             if op.direction == "pressure" and fused is not None:
-                rows.append(f"    F.p[i], F.c[i] = {imp(fused)}(F.rho[i], {e}, {P})")
+                body.append(f"{I2}F_p[i], F_c[i] = {imp(fused)}(F_rho[i], {e}, {P})")
             elif fused is not None:
-                rows.append(f"    F.rho[i], F.c[i] = {imp(fused)}(F.p[i], {e}, {P})")
+                body.append(f"{I2}F_rho[i], F_c[i] = {imp(fused)}(F_p[i], {e}, {P})")
             else:
                 if op.direction == "pressure":
-                    rows.append(f"    F.p[i] = {imp(eos.pressure_body)}(F.rho[i], {e}, {P})")
+                    body.append(f"{I2}F_p[i] = {imp(eos.pressure_body)}(F_rho[i], {e}, {P})")
                 else:
-                    rows.append(f"    F.rho[i] = {imp(eos.density_body)}(F.p[i], {e}, {P})")
-                rows.append(f"    F.c[i] = {imp(eos.sound_speed_body)}(F.rho[i], {e}, {P})")
+                    body.append(f"{I2}F_rho[i] = {imp(eos.density_body)}(F_p[i], {e}, {P})")
+                body.append(f"{I2}F_c[i] = {imp(eos.sound_speed_body)}(F_rho[i], {e}, {P})")
         else:
             argv = ", ".join(_value(f, "i", dim) for f in op.reads)
             call = f"{imp(op.body)}(PP[{pidx}]{', ' if argv else ''}{argv})"
             sign = "+=" if op.mode == "add" else "="
-            rows.append(f"    t = {call}")
+            body.append(f"{I2}t = {call}")
             many = len(op.writes) > 1
             for m, f in enumerate(op.writes):
-                rows += ["    " + x for x in _store(f, "i", f"t[{m}]" if many else "t", dim, sign)]
-        rows += ["", ""]
+                body += [I2 + x for x in _store(f, "i", f"t[{m}]" if many else "t", dim, sign)]
+        rows += [f"@njit(cache=True)", f"def item_{k}_{n}(start, stop, F, R, PP):"]
+        rows += _bindings(body, "    ") + ["    for i in range(start, stop):"] + body + ["", ""]
         for ph in item.phases:
-            calls += [f"    for i in range(ranges[{ph}, 0], ranges[{ph}, 1]):",
-                      f"        item_{k}_{n}(i, F, R, PP)"]
+            calls.append(f"    item_{k}_{n}(ranges[{ph}, 0], ranges[{ph}, 1], F, R, PP)")
     # Per-particle stages are a few ns per particle: run serially, since waking a second
     # thread costs more than it saves (measured: 2-8x slower on 2 threads; RESULTS.md).
     return rows + [f"@njit(cache=True)", f"def stage_{k}(F, R, PP, ranges):"] + calls
