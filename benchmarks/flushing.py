@@ -2,7 +2,8 @@
 
     sphkit simulate flushing-2d --out runs/flushing-2d        # ~35 min on one core
     sphkit simulate flushing-3d --out runs/flushing-3d        # ~12 h on one core (resumable)
-    python benchmarks/flushing.py --run2d runs/flushing-2d [--run3d runs/flushing-3d]
+    python benchmarks/flushing.py --run2d runs/flushing-2d [--run3d runs/flushing-3d] \
+        [--time-steps 2000 --threads 1 2]
 
 Reads the run files (a 3D run may be partial: ``sphkit simulate ... --resume`` continues
 it) and writes, next to this script (``benchmarks/results/``):
@@ -14,6 +15,11 @@ it) and writes, next to this script (``benchmarks/results/``):
   with the water surface, 2D and (y-averaged) 3D;
 * ``flushing_drained.png``: drained volume per metre of width against q0 t;
 * ``flushing_fields_9s.png``: pressure and speed at t = 9 s (2D).
+
+``--time-steps N`` also times N steps of each built-in scene from t = 0 (after one warm-up
+step) with each ``--threads`` count (a fresh interpreter per count, so that numba's
+thread pool is set before it starts) and reports particle-steps per second and the wall
+time to 11 s that rate implies with the full run's step count.
 """
 from __future__ import annotations
 
@@ -62,6 +68,28 @@ def summarise(path, label, per_width):
             "profile0": (x0, z0), "profile": (x1, z1),
             "lowering_near_intake": float(np.max(np.interp(x1[near], x0, z0) - z1[near])) if near.any() else 0.0,
             "surface": water_surface(last, width=WIDTH)}
+
+
+TIMER = """
+import sys, time
+from sphkit.scene import load_scene
+from sphkit.solver import Simulation
+sim = Simulation(load_scene(sys.argv[1]))
+sim.step()
+t0 = time.perf_counter()
+for _ in range(int(sys.argv[2])):
+    sim.step()
+print(sim.n_fluid, time.perf_counter() - t0)
+"""
+
+
+def time_steps(scene, steps, threads):
+    """(particles, seconds for ``steps`` steps) in a fresh interpreter with that many threads."""
+    import subprocess
+    env = {**os.environ, "NUMBA_NUM_THREADS": str(threads)}
+    out = subprocess.run([sys.executable, "-c", TIMER, scene, str(steps)], env=env, check=True,
+                         capture_output=True, text=True).stdout.split()
+    return int(out[-2]), float(out[-1])
 
 
 def plot(runs, out, run2d):
@@ -124,7 +152,7 @@ def plot(runs, out, run2d):
     plt.close(fig)
 
 
-def report(runs, command):
+def report(runs, command, timings=()):
     lines = ["# Sediment flushing: 2D and 3D runs", "",
              f"Machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, one numba thread "
              "(`NUMBA_NUM_THREADS=1`). Produced by:", "", "```", command, "```", "",
@@ -154,6 +182,15 @@ def report(runs, command):
                   f"({r['volume'][-1] / (Q0 * r['t']) - 1:+.1%} against q0 t), of which sediment "
                   f"{sed:.3g} m2/m; grain states {r['states']}; largest bed lowering within 0.11 m "
                   f"of the intake {r['lowering_near_intake'] * 100:.1f} cm.", ""]
+    if timings:
+        lines += ["Timed segments (steps from t = 0 of the built-in scenes, current code; the full "
+                  "runs above may predate it):", "",
+                  "| scene | threads | particles | steps | wall [s] | particle-steps/s | implied wall to 11 s |",
+                  "|---|---|---|---|---|---|---|"]
+        for scene, threads, n, steps, wall, total in timings:
+            implied = f"{wall / steps * total / 60:.0f} min ({total} steps)" if total else ""
+            lines.append(f"| {scene} | {threads} | {n} | {steps} | {wall:.1f} | {n * steps / wall:.3g} | {implied} |")
+        lines.append("")
     lines += ["![profile](flushing_profile.png)", "", "![drained](flushing_drained.png)", ""]
     if (RESULTS / "flushing_fields_9s.png").exists():
         lines += ["![fields at 9 s](flushing_fields_9s.png)", ""]
@@ -165,6 +202,9 @@ def main(argv=None):
     ap.add_argument("--run2d", required=True, help="result folder (or run file) of flushing-2d")
     ap.add_argument("--run3d", help="result folder (or run file) of flushing-3d, may be partial")
     ap.add_argument("--out", default=str(RESULTS))
+    ap.add_argument("--time-steps", type=int, default=0, help="also time this many steps per scene")
+    ap.add_argument("--time-steps-3d", type=int, default=0, help="steps for flushing-3d (default: a tenth)")
+    ap.add_argument("--threads", type=int, nargs="+", default=[1, 2])
     a = ap.parse_args(argv)
     out = Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -172,8 +212,18 @@ def main(argv=None):
     if a.run3d:
         runs.append(summarise(a.run3d, "3D", THICKNESS))
     plot(runs, out, a.run2d)
+    timings = []
+    if a.time_steps:
+        full = {"flushing-2d": runs[0], "flushing-3d": runs[1] if len(runs) > 1 else None}
+        for scene, r in full.items():
+            total = r["steps"] if r is not None and r["status"] == "completed" else 0
+            steps = a.time_steps if scene == "flushing-2d" else (a.time_steps_3d or max(1, a.time_steps // 10))
+            for threads in a.threads:
+                n, wall = time_steps(scene, steps, threads)
+                timings.append((scene, threads, n, steps, wall, total))
+                print(scene, threads, n, wall, flush=True)
     command = "python benchmarks/flushing.py " + " ".join(argv if argv is not None else sys.argv[1:])
-    (out / "FLUSHING.md").write_text(report(runs, command) + "\n")
+    (out / "FLUSHING.md").write_text(report(runs, command, timings) + "\n")
     print((out / "FLUSHING.md").read_text())
 
 
