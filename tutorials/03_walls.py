@@ -178,7 +178,10 @@ fig.savefig(OUT / "walls_tilted_profiles.png", dpi=110)
 
 # %% [markdown]
 # What to take away (measured over 100 sqrt(H/g) = 32 s in `benchmarks/walls_hydrostatic.py`,
-# results in `benchmarks/results/WALLS_RESULTS.md`): dummy particles need extra particles
+# results in `benchmarks/results/WALLS_RESULTS.md`): at dx = 0.04 m with smoothing the
+# semi-analytic walls hold the hydrostatic pressure better on the flat and tilted tanks
+# (0.5 and 1.0 % rms against 2.7 and 1.3 %), about as well in the wedge (3.0 against
+# 2.4 %), worse on the coarse flat tank (dx = 0.08: 7.2 against 1.6 %); dummy particles need extra particles
 # (a third more here) and on a wall that is not aligned with the lattice their rows are
 # ragged; semi-analytic walls need no particles and follow any polyline or mesh exactly,
 # but each near-wall particle costs a few microseconds of integrals per element (much more
