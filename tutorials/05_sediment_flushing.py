@@ -193,12 +193,13 @@ plan = assemble(scene)
 print(plan)
 
 # %% [markdown]
-# The plan lists what each rate evaluation does, in order: the grain states first (the
-# interface columns, the bed pressure, the Shields test), then the wall integrals (held
-# grains need none), the balance equations with the interface form of the pressure
-# gradient between water and sediment, the wall terms, gravity, and the holds (bed
-# grains and drained particles keep zero rates). Note the line on pressure smoothing:
-# with semi-analytic walls it is switched off (tutorial 3 and `semi_analytic.py` say why).
+# The plan lists what each rate evaluation does, in order: the equation of state, the
+# wall integrals (held grains need none), the pressure smoothing of the paper's eq. 7 in
+# its wall-aware form (tutorial 3), the grain states (the Shields test, then the
+# interface columns and the lithostatic bed pressure, which the smoothing must not
+# touch), the balance equations with the interface form of the pressure gradient
+# between water and sediment, the wall terms, gravity, and the holds (bed grains and
+# drained particles keep zero rates).
 #
 # ## 5. Run it
 
