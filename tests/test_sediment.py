@@ -311,16 +311,21 @@ def test_outlet_drains_water_and_eroded_sediment_mass_balance_closes():
     """Flow at 1 m/s (5 x the onset speed) into an outlet box over the bed's end: water
     and the eroded grains in the box are drained, the bed grains in it are not; in-domain mass + drained mass = initial mass to
     round-off at every step; the drained particles keep zero mass, velocity and place."""
+    from sphkit.outlets import inside_outlets
     sim = _sim(_outlet_scene())
     out = sim.outlets
     m0 = out.initial_mass
     assert [s.name for s in sim.plan.stages][-1] == "drained particles held"
+    bed_in_box0 = set(np.flatnonzero(sim.sediment.bed_mask() & inside_outlets(sim.scene, sim.F.x[: sim.n_fluid])))
     worst = 0.0
     while sim.t < 0.03:
         sim.step()
         sim.check()
         worst = max(worst, abs(out.mass_in_domain() + out.drained_mass() - m0) / m0)
     assert worst < 1e-13
+    # no deposits inside an outlet box: its bed grains are a subset of those it started with
+    bed_in_box = set(np.flatnonzero(sim.sediment.bed_mask() & inside_outlets(sim.scene, sim.F.x[: sim.n_fluid])))
+    assert bed_in_box <= bed_in_box0
     water, bed = out.mass[0]
     assert water > 0.0 and bed > 0.0                 # eroded grains left through the outlet too
     lo, hi = sim.ranges[1]
