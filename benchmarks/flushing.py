@@ -184,7 +184,9 @@ def report(runs, command, timings=()):
                   f"of the intake {r['lowering_near_intake'] * 100:.1f} cm.", ""]
     if timings:
         lines += ["Timed segments (steps from t = 0 of the built-in scenes, current code; the full "
-                  "runs above may predate it):", "",
+                  "runs above may predate it). The implied time to 11 s uses the run's own step "
+                  "count, or for a 3D run that did not finish the 2D run's (same dx and viscous "
+                  "limit):", "",
                   "| scene | threads | particles | steps | wall [s] | particle-steps/s | implied wall to 11 s |",
                   "|---|---|---|---|---|---|---|"]
         for scene, threads, n, steps, wall, total in timings:
@@ -215,8 +217,10 @@ def main(argv=None):
     timings = []
     if a.time_steps:
         full = {"flushing-2d": runs[0], "flushing-3d": runs[1] if len(runs) > 1 else None}
+        done2d = runs[0]["steps"] if runs[0]["status"] == "completed" else 0
         for scene, r in full.items():
-            total = r["steps"] if r is not None and r["status"] == "completed" else 0
+            # without a finished 3D run, the 2D run's step count (same dx, same viscous limit)
+            total = r["steps"] if r is not None and r["status"] == "completed" else done2d
             steps = a.time_steps if scene == "flushing-2d" else (a.time_steps_3d or max(1, a.time_steps // 10))
             for threads in a.threads:
                 n, wall = time_steps(scene, steps, threads)
