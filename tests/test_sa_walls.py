@@ -194,6 +194,20 @@ def test_inside_walls_clips_the_region_for_both_models():
 
 
 # ---- the runtime -------------------------------------------------------------------------
+def _assert_matches_whole_wall_quadrature(w, x, i, h, k):
+    """The runtime's integrals of particle i agree with the 8-point quadrature of the whole
+    wall to 1e-5 of each quantity's scale."""
+    g = w.geometry
+    if x.shape[1] == 2:
+        ref = polyline_integrals(x[i], g.A, g.B, g.N, h, k, order=8)
+    else:
+        ref = mesh_integrals(x[i], g.T, g.N, h, k, order=8)
+    assert w.omega[i] == pytest.approx(ref.omega, abs=1e-5)
+    assert np.allclose(w.G[i], ref.grad, atol=1e-5 / h)
+    assert np.allclose(w.M[i], ref.moment, atol=1e-5)
+    assert w.L[i] == pytest.approx(ref.lap, abs=1e-5 / h**2)
+
+
 @pytest.mark.parametrize("dim", [2, 3])
 def test_runtime_integrals_match_the_union_of_all_elements(dim):
     """Every fluid particle of a tank: the runtime's integrals (tabulated infinite wall
@@ -207,19 +221,12 @@ def test_runtime_integrals_match_the_union_of_all_elements(dim):
         scene = scene_from_dict(raw)
     sim = Simulation(scene)
     sim.evaluate()
-    w, g = sim.wall, sim.wall.geometry
+    w = sim.wall
     k = kernel_from_name(scene.kernel)
     x = sim.F.x[: sim.n_fluid]
     h = scene.h
     for i in range(len(x)):
-        if dim == 2:
-            ref = polyline_integrals(x[i], g.A, g.B, g.N, h, k, order=8)
-        else:
-            ref = mesh_integrals(x[i], g.T, g.N, h, k, order=8)
-        assert w.omega[i] == pytest.approx(ref.omega, abs=1e-5)
-        assert np.allclose(w.G[i], ref.grad, atol=1e-5 / h)
-        assert np.allclose(w.M[i], ref.moment, atol=1e-5)
-        assert w.L[i] == pytest.approx(ref.lap, abs=1e-5 / h**2)
+        _assert_matches_whole_wall_quadrature(w, x, i, h, k)
         if dim == 3 and i > 60:
             break
 
@@ -259,14 +266,7 @@ def test_facing_planes_of_a_narrow_slot_are_summed_from_the_table(dim):
         away = x[i, -1] > w.R and (dim == 2 or w.R < x[i, 0] < 0.12 - w.R)
         if away:                            # from the floor and the ends: always tabulated
             assert planes >= 1
-        if dim == 2:
-            ref = polyline_integrals(x[i], g.A, g.B, g.N, h, k, order=8)
-        else:
-            ref = mesh_integrals(x[i], g.T, g.N, h, k, order=8)
-        assert w.omega[i] == pytest.approx(ref.omega, abs=1e-5)
-        assert np.allclose(w.G[i], ref.grad, atol=1e-5 / h)
-        assert np.allclose(w.M[i], ref.moment, atol=1e-5)
-        assert w.L[i] == pytest.approx(ref.lap, abs=1e-5 / h**2)
+        _assert_matches_whole_wall_quadrature(w, x, i, h, k)
     assert summed >= (0.5 if dim == 2 else 0.3) * len(x)      # about the middle layer
 
 

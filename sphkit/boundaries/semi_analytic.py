@@ -530,7 +530,7 @@ class SemiAnalyticRuntime:
         A, B, T, PN = wg.element_arrays(g)
         self._geo = (A, B, T, np.ascontiguousarray(g.N), PN, self.grid.lo, 1.0 / self.grid.cell,
                      self.grid.dims, self.grid.offsets, self.grid.index)
-        self.omega = sim.R.om if len(sim.R.om) == n else np.zeros(n)   # the wall's share
+        self.omega = sim.R.om            # the wall's share (a rate field: smoothing reads it)
         self.G = np.zeros((n, d))
         self.M = np.zeros((n, d, d))
         self.TL, self.TLn = np.zeros((n, d, d)), np.zeros((n, d, d))
