@@ -2,7 +2,8 @@
 
     python benchmarks/bench_dam_break.py --pysph-python /path/to/venv/bin/python
 
-For dx = 0.04, 0.03, 0.02 m (``--dx``), both integrators (``--integrators``) and 1 and 2
+For dx = 0.04, 0.03, 0.02 m (``--dx``), the integrators (``--integrators``: euler,
+symplectic and pec by default) and 1 and 2
 numba threads (``--threads``) it runs sphkit's built-in ``dam-break-2d`` to ``--t-end``
 (default 0.5 s), each run in its own subprocess:
 
@@ -520,6 +521,7 @@ def markdown(meta: dict, records: list, profs: list) -> str:
     key = lambda r: (r["dx"], r["integrator"], r["threads"])  # noqa: E731
     cold = {key(r): r for r in sk if r["phase"] == "cold"}
     warm = [r for r in sk if r["phase"] == "warm"]
+    integrators = list(dict.fromkeys(r["integrator"] for r in sk))
     L += ["### sphkit", "",
           "| dx [m] | integrator | threads | fluid | total | steps | wall [s] | particle-steps/s "
           "| particle-evaluations/s | particle-steps per CPU-s | CPU [s] | first step cold [s] | first step warm [s] "
@@ -548,7 +550,7 @@ def markdown(meta: dict, records: list, profs: list) -> str:
                  f"{r['max_rss_mib']:.0f} | {_load(r)} |")
     L += ["", "First step: from the launch of the process to the end of step 1 (in brackets: "
           "the first step alone, as `RunSummary.compile_seconds`). Particle-evaluations/s: "
-          "particle-steps/s x rate evaluations per step (euler 1, symplectic 2).", ""]
+          "particle-steps/s x rate evaluations per step (euler 1, pec 1, symplectic 2).", ""]
     py = [r for r in records if r["code"] == "pysph"]
     if py:
         L += ["### PySPH", "",
@@ -574,9 +576,10 @@ def markdown(meta: dict, records: list, profs: list) -> str:
               "sphkit with 1 numba thread against PySPH serial, with 2 threads against PySPH "
               "`--openmp` (OMP_NUM_THREADS=2). With repeats: ratio of the best runs (ratio of "
               "the medians in brackets); n = runs of sphkit / PySPH.", "",
-              "| dx [m] | PySPH variant | PySPH mode | PySPH particle-steps/s (best) "
-              "| sphkit euler / PySPH | sphkit symplectic / PySPH | ratio per CPU-s, euler "
-              "| ratio per CPU-s, symplectic |", "|---|---|---|---|---|---|---|---|"]
+              "| dx [m] | PySPH variant | PySPH mode | PySPH particle-steps/s (best) | "
+              + " | ".join(f"sphkit {i} / PySPH" for i in integrators) + " | "
+              + " | ".join(f"ratio per CPU-s, {i}" for i in integrators) + " |",
+              "|---|---|---|---|" + "---|" * (2 * len(integrators))]
         import statistics
 
         def pool(recs, field):
@@ -593,7 +596,7 @@ def markdown(meta: dict, records: list, profs: list) -> str:
             if ref is None:
                 continue
             vals, cpu_vals = [], []
-            for integ in ("euler", "symplectic"):
+            for integ in integrators:
                 mine = [q for q in warm if (q["dx"], q["integrator"], q["threads"]) ==
                         (r["dx"], integ, r["threads"])]
                 s, c = pool(mine, "particle_steps_per_s"), pool(mine, "particle_steps_per_cpu_s")
@@ -622,7 +625,7 @@ def main() -> None:
     p.add_argument("--dx", type=float, nargs="+", default=[0.04, 0.03, 0.02])
     p.add_argument("--t-end", type=float, default=0.5, help="end time of the timed runs [s]")
     p.add_argument("--cold-t-end", type=float, default=0.02, help="end time of the cold runs [s]")
-    p.add_argument("--integrators", nargs="+", default=["euler", "symplectic"])
+    p.add_argument("--integrators", nargs="+", default=["euler", "symplectic", "pec"])
     p.add_argument("--threads", type=int, nargs="+", default=[1, 2])
     p.add_argument("--pysph-python", default=None, help="a Python that can import pysph")
     p.add_argument("--no-pysph-fixed", dest="pysph_fixed", action="store_false",

@@ -17,6 +17,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .loops import steps
+
 
 def time_step_limits(sim) -> dict[str, float]:
     """The limits over the particles whose motion is integrated. Bed grains (hidden and
@@ -26,25 +28,36 @@ def time_step_limits(sim) -> dict[str, float]:
     velocity, so they enter only the CFL limit (their density is integrated)."""
     F, R, n, h = sim.F, sim.R, sim.n_fluid, sim.plan.h
     held, prescribed = sim.held_masks()
-    speed = np.sqrt(np.einsum("ij,ij->i", F.v[:n], F.v[:n]))
-    signal = F.c[:n] + speed
-    if held is not None:
-        signal = signal[~held]
-        free = ~(held | prescribed)
-    fastest = float(np.max(signal, initial=0.0))          # 0 only if every particle is held
-    limits = {"cfl": sim.plan.scene.cfl * h / fastest if fastest > 0 else np.inf}
-    a2 = np.einsum("ij,ij->i", R.dv[:n], R.dv[:n])
-    if held is not None:
-        a2 = a2[free]
-    a = float(np.sqrt(np.max(a2, initial=0.0)))
+    none = np.zeros(0, dtype=np.bool_)
+    fastest = steps.max_signal(n, F.c, F.v, none if held is None else held)
+    limits = {"cfl": sim.plan.scene.cfl * h / fastest if fastest > 0 else np.inf}  # 0: all held
+    imposed = none if held is None else held | prescribed   # skipped by the force and viscous limits
+    a = float(np.sqrt(steps.max_accel2(n, R.dv, imposed)))
     if a > 0:
         limits["force"] = 0.25 * np.sqrt(h / a)
     if len(F.mu):
         nu = F.mu[:n] / F.rho[:n]
-        nu = float(np.max(nu[free] if held is not None else nu, initial=0.0))
+        nu = float(np.max(nu[~imposed] if held is not None else nu, initial=0.0))
         if nu > 0:
             limits["viscous"] = 0.125 * h * h / nu
     return limits
+
+
+def _start_state(sim):
+    """Buffers (x0, v0, rho0, e0) for the state at the start of a step, made once."""
+    F, n = sim.F, sim.n_fluid
+    buf = getattr(sim, "_start_buffers", None)
+    if buf is None or len(buf[2]) != n:
+        buf = (np.empty_like(F.x[:n]), np.empty_like(F.v[:n]), np.empty_like(F.rho[:n]),
+               np.empty_like(F.e[:n]))
+        sim._start_buffers = buf
+    return buf
+
+
+def _stage(sim, dt, kind):
+    F, R = sim.F, sim.R
+    steps.stage(sim.n_fluid, dt, F.x, F.v, F.rho, F.e, R.dv, R.drho, R.de, R.xsph,
+                *_start_state(sim), kind)
 
 
 def _clip(sim, dt_max: float) -> float:
@@ -70,17 +83,13 @@ class ForwardEuler:
 
     name = "euler"
     evaluations = 1
+    reuses_rates = False
 
     def step(self, sim, dt_max: float) -> float:
-        F, R, n = sim.F, sim.R, sim.n_fluid
         sim.evaluate()
         dt = _clip(sim, dt_max)
-        F.v[:n] += dt * R.dv[:n]
-        F.x[:n] += dt * (F.v[:n] + R.xsph[:n] if len(R.xsph) else F.v[:n])
+        _stage(sim, dt, 2)
         sim.wrap_positions()
-        F.rho[:n] += dt * R.drho[:n]
-        if len(F.e):
-            F.e[:n] += dt * R.de[:n]
         return dt
 
 
@@ -94,29 +103,39 @@ class Symplectic:
 
     name = "symplectic"
     evaluations = 2
+    reuses_rates = False      # True: the half step takes the rates of the previous step
 
     def step(self, sim, dt_max: float) -> float:
-        F, R, n = sim.F, sim.R, sim.n_fluid
-        sim.evaluate()
+        if not (self.reuses_rates and sim.rates_current):
+            sim.evaluate()
         dt = _clip(sim, dt_max)
-        x0, v0, rho0 = F.x[:n].copy(), F.v[:n].copy(), F.rho[:n].copy()
-        e0 = F.e[:n].copy() if len(F.e) else None
-        adv = v0 + R.xsph[:n] if len(R.xsph) else v0
-        F.v[:n] += 0.5 * dt * R.dv[:n]
-        F.x[:n] += 0.5 * dt * adv
-        F.rho[:n] += 0.5 * dt * R.drho[:n]
-        if e0 is not None:
-            F.e[:n] += 0.5 * dt * R.de[:n]
+        _stage(sim, dt, 0)
         sim.wrap_positions()
         sim.evaluate()
-        F.v[:n] = v0 + dt * R.dv[:n]
-        adv = 0.5 * (v0 + F.v[:n]) + (R.xsph[:n] if len(R.xsph) else 0.0)
-        F.x[:n] = x0 + dt * adv
+        _stage(sim, dt, 1)
         sim.wrap_positions()
-        F.rho[:n] = rho0 + dt * R.drho[:n]
-        if e0 is not None:
-            F.e[:n] = e0 + dt * R.de[:n]
         return dt
 
 
-INTEGRATORS = {"euler": ForwardEuler, "symplectic": Symplectic}
+@dataclass(frozen=True, kw_only=True)
+class PredictEvaluateCorrect(Symplectic):
+    """The same two stages with one rate evaluation per step: the half step takes the
+    rates of the previous step's full step, evaluated at its half-step state (PySPH's
+    default ``PECIntegrator`` for WCSPH; Monaghan 1989):
+
+        half step:  v* = v + dt/2 a(*prev),  x* = x + dt/2 v,  rho* = rho + dt/2 drho(*prev)
+        full step:  v' = v + dt a(*),        x' = x + dt (v + v')/2,  rho' = rho + dt drho(*)
+    The predictor's rates lag by half a step, an O(dt^2) change of the half-step state, so
+    the scheme stays second order. The first step (and a step after the state was replaced,
+    e.g. on resume without stored rates) evaluates the rates at the current state."""
+
+    name = "pec"
+    evaluations = 1
+    reuses_rates = True
+
+
+INTEGRATORS = {"euler": ForwardEuler, "symplectic": Symplectic, "pec": PredictEvaluateCorrect}
+
+# Rates an integrator carries from one step to the next (checkpointed with the state when
+# ``reuses_rates``, so that a resumed run repeats the uninterrupted one).
+CARRIED_RATES = ("dv", "drho", "de", "xsph")

@@ -11,14 +11,15 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .fields import allocate
-from .integrators import INTEGRATORS, time_step_limits
-from .loops import fused
+from .integrators import CARRIED_RATES, INTEGRATORS, time_step_limits
+from .loops import fused, steps
 from .neighbours import AllPairs, CellList
 from .plan import Plan, assemble
 from .scene import Scene
 from .scene.geometry import phase_particles
 from .outlets import OutletRuntime, inside_outlets
 from .stages import GatherStage, WallStage
+from .threads import ThreadTuner
 
 
 def _params(slots, dt):
@@ -82,6 +83,11 @@ class Simulation:
         self._dt_dependent = [any(_depends_on_dt(op) for op in slots) for slots in self._slots]
         self.t, self.step_count, self.dt_prev = 0.0, 0, 0.0
         self.diag = Diagnostics()
+        # True while R holds the rates of the last evaluation and the state has not been
+        # replaced since (the "pec" integrator's predictor reuses them). After changing
+        # F by hand, set it to False or call evaluate().
+        self.rates_current = False
+        self.threads = ThreadTuner.from_environment()    # None: numba's own setting
         self.neighbours = None
         self._x_built = None
         self._dt_first = 0.0
@@ -141,6 +147,8 @@ class Simulation:
     def evaluate(self):
         """One rate evaluation: neighbours, then every stage of the plan in order."""
         F, R, plan = self.F, self.R, self.plan
+        if self.threads is not None:
+            self.threads.start()
         nl = self._neighbour_list()
         dt = self.dt_prev
         for k, (stage, slots) in enumerate(zip(plan.stages, self._slots)):
@@ -157,7 +165,10 @@ class Simulation:
                 fn(lo, hi, nl.offsets, nl.index, F, R, PP, self._inv_h, self._wfac, self._dwfac)
             else:
                 fn(F, R, PP, self.ranges)
+        if self.threads is not None:
+            self.threads.stop()
         self.diag.evaluations += 1
+        self.rates_current = True
 
     def _neighbour_list(self):
         """Verlet list: built with radius (1 + SKIN) x support and reused until some
@@ -223,9 +234,10 @@ class Simulation:
     def check(self):
         """Raise SimulationError if a fluid particle is non-finite or went through a wall."""
         n, F = self.n_fluid, self.F
-        for name in ("x", "v", "rho"):
-            a = getattr(F, name)[:n]
-            bad = ~np.isfinite(a.reshape(n, -1)).all(axis=1)
+        field, _ = steps.first_non_finite(n, F.x, F.v, F.rho)
+        if field >= 0:
+            name = ("x", "v", "rho")[field]
+            bad = ~np.isfinite(getattr(F, name)[:n].reshape(n, -1)).all(axis=1)
             if bad.any():
                 i = int(np.flatnonzero(bad)[0])
                 raise SimulationError(
@@ -276,6 +288,7 @@ class Simulation:
             o = self.outlets
             o.drained[:], o.mass[:], o.volume[:], self.F.m[:] = self._good_outlets
         self.t, self.step_count, self.dt_prev = self._good_clock
+        self.rates_current = False
 
     # ---- state for checkpoints ------------------------------------------------------
     def state(self) -> tuple[dict, dict]:
@@ -286,6 +299,9 @@ class Simulation:
             arrays["outlet_drained"] = self.outlets.drained.astype(np.int32)
             arrays["outlet_mass"] = self.outlets.mass.copy()
             arrays["outlet_volume"] = self.outlets.volume.copy()
+        if self.integrator.reuses_rates and self.rates_current:
+            for k in CARRIED_RATES:
+                arrays[f"rate_{k}"] = getattr(self.R, k).copy()
         return arrays, {"t": self.t, "step": self.step_count, "dt_prev": self.dt_prev,
                         "dt_first": self._dt_first}
 
@@ -303,8 +319,14 @@ class Simulation:
             self.outlets.volume[:] = arrays["outlet_volume"]
             self.F.m[: self.n_fluid][self.outlets.drained] = 0.0
             self.outlets.drain(self.F, float(clock["t"]))
+        self.rates_current = False
+        if self.integrator.reuses_rates and all(f"rate_{k}" in arrays for k in CARRIED_RATES):
+            for k in CARRIED_RATES:
+                getattr(self.R, k)[:] = arrays[f"rate_{k}"]
+            self.rates_current = True
         self.t, self.step_count, self.dt_prev = float(clock["t"]), int(clock["step"]), float(clock["dt_prev"])
         self._dt_first = float(clock.get("dt_first", 0.0))
+        self.update_pressure()        # p and c, as after the frame the checkpoint was written at
 
     # ---- observables ------------------------------------------------------------------
     def kinetic_energy(self) -> float:

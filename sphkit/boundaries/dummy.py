@@ -25,6 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+from ..loops import steps
 from ..scene.geometry import lattice
 from ..stages import EosOp, GatherStage, MapItem, MapStage, PairRule
 from ..terms.base import Term
@@ -244,8 +245,4 @@ class DummyParticles(BoundaryModel):
         if self.geometry is not None:
             return np.flatnonzero(wall_geometry.signed_distance_all(self.geometry, x) < -0.5 * dx)
         lo, up = np.asarray(self.lower) - 0.5 * dx, np.asarray(self.upper) + 0.5 * dx
-        bad = (x < lo) | (x > up)
-        if self.open_top:
-            bad[:, -1] = x[:, -1] < lo[-1]
-        bad &= self._walled(x.shape[1])
-        return np.flatnonzero(bad.any(axis=1))
+        return steps.outside_box(x, lo, up, self._walled(x.shape[1]), self.open_top)

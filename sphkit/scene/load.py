@@ -17,7 +17,7 @@ from .flows import FLOWS
 from .model import Gauge, Phase, Region, Scene, Walls
 from .sediment import check_sediment_phases, erosion_from_table, outlets_from_list
 
-INTEGRATORS = ("euler", "symplectic")
+INTEGRATORS = ("euler", "symplectic", "pec")
 SEARCHES = ("cell-list", "all-pairs")
 SHAPES = ("box", "circle", "ring", "file")
 

@@ -1,0 +1,123 @@
+"""Numba loops of the time step (public API: :mod:`sphkit.integrators`, :class:`sphkit.solver.Simulation`).
+
+Per-step work outside the rate evaluation: the integrators' stage updates, the
+time-step maxima and the checks of the state after the step. Each is one pass over the
+moving rows ``[0, n)`` instead of a dozen NumPy temporaries (on 5000 particles a NumPy
+array operation costs about as much as its arithmetic, so the per-step bookkeeping took
+a third of a dam-break step). Serial: these passes are memory bound and short.
+
+Optional fields come as empty arrays: ``e``/``de`` (no energy equation) and ``xsph`` (no
+velocity smoothing) of length 0 are skipped; a ``skip`` mask of length 0 skips nothing.
+"""
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+__all__ = ["stage", "max_signal", "max_accel2", "first_non_finite", "outside_box"]
+
+
+@njit(cache=True)
+def stage(n, dt, x, v, rho, e, dv, drho, de, xsph, x0, v0, rho0, e0, kind):
+    """One stage update of rows [0, n) from the rates (dv, drho, de, xsph):
+
+        kind 0, half step (saves the start state in x0, v0, rho0, e0):
+            v += dt/2 dv,  x += dt/2 (v_start + xsph),  rho += dt/2 drho,  e += dt/2 de
+        kind 1, full step from the saved start state:
+            v = v0 + dt dv,  x = x0 + dt ((v0 + v)/2 + xsph),  rho = rho0 + dt drho, ...
+        kind 2, semi-implicit Euler: v += dt dv,  x += dt (v + xsph),  rho += dt drho, ...
+    """
+    dim = x.shape[1]
+    has_x, has_e = len(xsph) > 0, len(e) > 0
+    for i in range(n):
+        for d in range(dim):
+            s = xsph[i, d] if has_x else 0.0
+            if kind == 0:
+                x0[i, d], v0[i, d] = x[i, d], v[i, d]
+                x[i, d] += 0.5 * dt * (v[i, d] + s)
+                v[i, d] += 0.5 * dt * dv[i, d]
+            elif kind == 1:
+                v[i, d] = v0[i, d] + dt * dv[i, d]
+                x[i, d] = x0[i, d] + dt * (0.5 * (v0[i, d] + v[i, d]) + s)
+            else:
+                v[i, d] += dt * dv[i, d]
+                x[i, d] += dt * (v[i, d] + s)
+        if kind == 0:
+            rho0[i] = rho[i]
+            rho[i] += 0.5 * dt * drho[i]
+        elif kind == 1:
+            rho[i] = rho0[i] + dt * drho[i]
+        else:
+            rho[i] += dt * drho[i]
+        if has_e:
+            if kind == 0:
+                e0[i] = e[i]
+                e[i] += 0.5 * dt * de[i]
+            elif kind == 1:
+                e[i] = e0[i] + dt * de[i]
+            else:
+                e[i] += dt * de[i]
+
+
+@njit(cache=True)
+def max_signal(n, c, v, skip):
+    """max over rows [0, n) not skipped of c_i + |v_i| [m/s] (0.0 if none)."""
+    best = 0.0
+    masked = len(skip) > 0
+    for i in range(n):
+        if masked and skip[i]:
+            continue
+        s = 0.0
+        for d in range(v.shape[1]):
+            s += v[i, d] * v[i, d]
+        best = max(best, c[i] + np.sqrt(s))
+    return best
+
+
+@njit(cache=True)
+def max_accel2(n, dv, skip):
+    """max over rows [0, n) not skipped of |a_i|^2 [m^2/s^4] (0.0 if none)."""
+    best = 0.0
+    masked = len(skip) > 0
+    for i in range(n):
+        if masked and skip[i]:
+            continue
+        s = 0.0
+        for d in range(dv.shape[1]):
+            s += dv[i, d] * dv[i, d]
+        best = max(best, s)
+    return best
+
+
+@njit(cache=True)
+def first_non_finite(n, x, v, rho):
+    """(field, row) of the first non-finite value in rows [0, n) of x (field 0), v (1),
+    rho (2), in that order of fields; (-1, -1) if all are finite."""
+    for i in range(n):
+        for d in range(x.shape[1]):
+            if not np.isfinite(x[i, d]):
+                return 0, i
+    for i in range(n):
+        for d in range(v.shape[1]):
+            if not np.isfinite(v[i, d]):
+                return 1, i
+    for i in range(n):
+        if not np.isfinite(rho[i]):
+            return 2, i
+    return -1, -1
+
+
+@njit(cache=True)
+def outside_box(x, lo, up, walled, open_top):
+    """Rows of x (N, D) outside [lo, up] along a walled axis (an open top lets the last
+    axis go above up), in increasing order."""
+    out = np.empty(x.shape[0], dtype=np.int64)
+    k = 0
+    last = x.shape[1] - 1
+    for i in range(x.shape[0]):
+        for d in range(x.shape[1]):
+            if walled[d] and (x[i, d] < lo[d] or (x[i, d] > up[d] and not (open_top and d == last))):
+                out[k] = i
+                k += 1
+                break
+    return out[:k]

@@ -1,0 +1,85 @@
+"""How many numba threads the rate evaluations use, chosen while the run goes.
+
+A parallel loop ends when its slowest thread ends. On a machine whose cores are busy with
+other work, one of two threads is often descheduled, and a 2-thread evaluation then takes
+longer than a 1-thread one (measured on the 2-core benchmark machine at load 1.3: 4.36
+against 3.68 ms per step; ``benchmarks/RESULTS.md``). No fixed setting is right for both
+a quiet and a busy machine, so :class:`ThreadTuner` measures instead: every ``period``
+evaluations it times ``window`` evaluations with each candidate thread count and runs the
+next period with the faster one (the median time per evaluation decides, so a neighbour
+list rebuild inside a window does not).
+
+The results do not depend on the thread count: every parallel loop writes only its own
+rows, so a run is bit-identical whatever the tuner picks (and a resumed run repeats an
+uninterrupted one).
+
+``NUMBA_NUM_THREADS`` caps the count as usual; with 1 (or ``SPHKIT_THREAD_TUNING=0``, which
+keeps numba's setting) there is nothing to tune.
+"""
+from __future__ import annotations
+
+import os
+import statistics
+import time
+
+import numba
+
+
+class ThreadTuner:
+    """Alternates between measuring and running: ``window`` timed evaluations per candidate,
+    then ``period`` evaluations with the fastest candidate. The first ``warmup``
+    evaluations (compilation, cache loading) are not timed."""
+
+    def __init__(self, candidates: tuple[int, ...], period: int = 400, window: int = 6,
+                 warmup: int = 3, clock=time.perf_counter, apply=numba.set_num_threads):
+        self.candidates = tuple(dict.fromkeys(candidates))
+        self._clock, self._apply = clock, apply
+        self.period, self.window, self.warmup = period, window, warmup
+        self.choice = self.candidates[-1]
+        self.history: list[tuple[int, dict[int, float]]] = []   # (evaluation, median s per count)
+        self._count = 0
+        self._times: dict[int, list[float]] = {}
+        self._t0 = 0.0
+        self._current = None
+
+    @classmethod
+    def from_environment(cls) -> "ThreadTuner | None":
+        top = numba.config.NUMBA_NUM_THREADS
+        if top <= 1 or os.environ.get("SPHKIT_THREAD_TUNING", "1") == "0":
+            return None
+        return cls((1, top))
+
+    def _threads_for(self, k: int) -> int:
+        """Thread count for the k-th evaluation of the current cycle."""
+        trial = k // self.window
+        return self.candidates[trial] if trial < len(self.candidates) else self.choice
+
+    def _position(self) -> int:
+        """Where the current evaluation is in the measure-then-run cycle (-1: warm-up)."""
+        if self._count < self.warmup:
+            return -1
+        return (self._count - self.warmup) % (len(self.candidates) * self.window + self.period)
+
+    def start(self):
+        """Before an evaluation: set the thread count and start its clock."""
+        k = self._position()
+        if k == 0:
+            self._times = {c: [] for c in self.candidates}
+        n = self.choice if k < 0 else self._threads_for(k)
+        if n != self._current:
+            self._apply(n)
+            self._current = n
+        self._t0 = self._clock()
+
+    def stop(self):
+        """After an evaluation: book its time; at the end of the trials, choose."""
+        elapsed = self._clock() - self._t0
+        k = self._position()
+        trials = len(self.candidates) * self.window
+        if 0 <= k < trials:
+            self._times[self._current].append(elapsed)
+            if k == trials - 1:
+                med = {c: statistics.median(t) for c, t in self._times.items()}
+                self.choice = min(med, key=med.get)
+                self.history.append((self._count, med))
+        self._count += 1

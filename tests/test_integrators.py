@@ -1,0 +1,80 @@
+"""The time integrators: order of accuracy in dt, and the one-evaluation scheme ("pec")
+against the two-evaluation symplectic scheme it shortens, including resume.
+
+The order test runs a Taylor-Green vortex (20 x 20 particles, periodic, smooth) to
+t = 0.1 s at fixed resolution with CFL numbers 0.2 and 0.1 and compares the velocities
+with a CFL 0.025 symplectic run: halving dt divides the error by about 2^p."""
+import numpy as np
+import pytest
+
+from sphkit.io import open_run, read_checkpoint
+from sphkit.runner import Runner
+from sphkit.scene import load_scene
+from sphkit.solver import Simulation
+
+T_ORDER = 0.1
+
+
+def _taylor_green(integrator, cfl):
+    scene = load_scene("taylor-green-2d", ["numerics.dx=0.05", f"numerics.integrator={integrator}",
+                                           f"numerics.cfl={cfl}"])
+    sim = Simulation(scene)
+    while sim.t < T_ORDER - 1e-14:
+        sim.step(T_ORDER - sim.t)
+    return sim
+
+
+@pytest.fixture(scope="module")
+def reference_velocity():
+    sim = _taylor_green("symplectic", 0.025)
+    return sim.F.v[: sim.n_fluid].copy()
+
+
+@pytest.mark.parametrize("integrator, order", [("euler", 1), ("symplectic", 2), ("pec", 2)])
+def test_order_of_accuracy_in_dt(reference_velocity, integrator, order):
+    errors = []
+    for cfl in (0.2, 0.1):
+        sim = _taylor_green(integrator, cfl)
+        errors.append(np.abs(sim.F.v[: sim.n_fluid] - reference_velocity).max())
+    ratio = errors[0] / errors[1]
+    # measured: euler 2.5, symplectic 3.9, pec 4.0 (2^p = 2, 4, 4)
+    assert 0.75 * 2**order < ratio < 1.35 * 2**order, (errors, ratio)
+
+
+def test_pec_evaluates_once_per_step():
+    sim = _taylor_green("pec", 0.2)
+    assert sim.diag.evaluations == sim.step_count + 1     # + the first step's own rates
+
+
+def test_pec_follows_symplectic_on_the_dam_break():
+    """Same steps, half the evaluations, the same flow to within a small fraction of its
+    scale (the dam-break surge front and kinetic energy at t = 0.3 s, dx = 0.05 m)."""
+    out = {}
+    for integrator in ("symplectic", "pec"):
+        sim = Simulation(load_scene("dam-break-2d", ["numerics.dx=0.05",
+                                                     f"numerics.integrator={integrator}"]))
+        while sim.t < 0.3 - 1e-12:
+            sim.step(0.3 - sim.t)
+        sim.check()
+        out[integrator] = (sim.F.x[: sim.n_fluid, 0].max(), sim.kinetic_energy(), sim.diag.evaluations)
+    (front_s, ke_s, ev_s), (front_p, ke_p, ev_p) = out["symplectic"], out["pec"]
+    assert abs(front_p - front_s) < 0.02 * front_s
+    assert abs(ke_p - ke_s) < 0.02 * ke_s
+    assert ev_p < 0.55 * ev_s
+
+
+def test_pec_resume_repeats_the_uninterrupted_run(tmp_path):
+    """The predictor's rates are part of the state: they go into the checkpoint, so a
+    resumed run is bit-identical to an uninterrupted one."""
+    sets = ["numerics.dx=0.1", "numerics.t_end=0.02", "output.dt=0.01", "numerics.integrator=pec"]
+    scene = load_scene("dam-break-2d", sets)
+    Runner(scene, tmp_path / "split", t_end=0.01).run()
+    Runner(scene, tmp_path / "split", resume=True).run()
+    Runner(scene, tmp_path / "whole").run()
+    a, sa = read_checkpoint(tmp_path / "split" / "checkpoint.h5")
+    b, sb = read_checkpoint(tmp_path / "whole" / "checkpoint.h5")
+    assert sa["step"] == sb["step"]
+    for name in ("x", "v", "rho", "rate_dv", "rate_drho"):
+        np.testing.assert_array_equal(a[name], b[name], err_msg=name)
+    with open_run(tmp_path / "whole") as run:
+        assert run.attrs["evaluations"] == run.attrs["steps"] + 1

@@ -1,0 +1,70 @@
+"""The thread tuner: it picks the faster thread count from timed trials, re-measures every
+period, and the results of a run do not depend on the count it picks."""
+import numba
+import numpy as np
+import pytest
+
+from sphkit.scene import load_scene
+from sphkit.solver import Simulation
+from sphkit.threads import ThreadTuner
+
+
+class FakeMachine:
+    """A clock on which an evaluation with n threads takes cost[n] seconds."""
+
+    def __init__(self, cost):
+        self.cost, self.now, self.threads, self.log = cost, 0.0, None, []
+
+    def clock(self):
+        return self.now
+
+    def apply(self, n):
+        self.threads = n
+
+    def evaluate(self, tuner):
+        tuner.start()
+        self.now += self.cost[self.threads]
+        self.log.append(self.threads)
+        tuner.stop()
+
+
+def test_tuner_keeps_the_faster_count_and_re_measures():
+    m = FakeMachine({1: 1.0, 2: 1.5})                       # a busy machine: 2 threads lose
+    tuner = ThreadTuner((1, 2), period=10, window=2, warmup=1, clock=m.clock, apply=m.apply)
+    for _ in range(1 + 4 + 10):
+        m.evaluate(tuner)
+    assert m.log == [2] + [1, 1, 2, 2] + [1] * 10
+    assert tuner.choice == 1 and tuner.history == [(4, {1: 1.0, 2: 1.5})]
+    m.cost = {1: 1.0, 2: 0.6}                               # the machine became quiet
+    for _ in range(4 + 10):
+        m.evaluate(tuner)
+    assert m.log[15:] == [1, 1, 2, 2] + [2] * 10
+    assert tuner.choice == 2
+
+
+def test_median_ignores_one_slow_evaluation():
+    m = FakeMachine({1: 1.0, 2: 0.8})
+    tuner = ThreadTuner((1, 2), period=5, window=3, warmup=0, clock=m.clock, apply=m.apply)
+    for k in range(6):
+        if k == 4:                                          # e.g. a neighbour-list rebuild
+            m.now += 10.0
+        m.evaluate(tuner)
+    assert tuner.choice == 2
+
+
+@pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2, reason="needs 2 numba threads")
+def test_results_do_not_depend_on_the_thread_count():
+    """Switching the count at every evaluation gives the same bits as one thread."""
+    sets = ["numerics.dx=0.08", "numerics.integrator=pec"]
+    runs = []
+    for tuner in (ThreadTuner((1, 2), period=1, window=1, warmup=0), None):
+        sim = Simulation(load_scene("dam-break-2d", sets))
+        sim.threads = tuner
+        if tuner is None:
+            numba.set_num_threads(1)
+        for _ in range(60):
+            sim.step()
+        runs.append((sim.F.x.copy(), sim.F.v.copy(), sim.F.rho.copy()))
+    numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
+    for a, b in zip(*runs):
+        np.testing.assert_array_equal(a, b)
