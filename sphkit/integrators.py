@@ -10,6 +10,9 @@ the fluid particles that move (see :func:`time_step_limits`):
     dt_cfl   = C h / max(c_i + |v_i|)
     dt_force = 0.25 sqrt(h / max |a_i|)
     dt_visc  = 0.125 h^2 / max(mu_i / rho_i)
+    dt_wall  = 1 / max gamma_i     (semi-analytic walls: gamma_i the rate at which the wall's
+                                    artificial viscosity damps the normal velocity, so that
+                                    one step cannot reverse it; see SemiAnalyticRuntime)
 """
 from __future__ import annotations
 
@@ -44,6 +47,14 @@ def time_step_limits(sim) -> dict[str, float]:
         nu = float(np.max(nu[free] if held is not None else nu, initial=0.0))
         if nu > 0:
             limits["viscous"] = 0.125 * h * h / nu
+    damping = getattr(sim.wall, "damping_rate", None)
+    if damping is not None:
+        gam = damping(F)
+        if held is not None:
+            gam = gam[free]
+        gmax = float(np.max(gam, initial=0.0))
+        if gmax > 0:
+            limits["wall-av"] = 1.0 / gmax
     return limits
 
 

@@ -1,10 +1,12 @@
 """The underwater charge in a rigid box (explosion-crown-2d) at a resolution CI affords:
 the GPa end of "hard cases stay numerically stable".
 
-At dx = 0.01 m (about 470 particles, ~300 steps) the gamma_W = 7 case must run to 0.2 ms
-with nothing non-finite and every particle inside the box, and its wall gauge must see the
-reflected shock. gamma_W = 1.4 still loses water through the wall near a corner (issue 4):
-that test is a strict xfail, so it reports when it starts to pass.
+At dx = 0.01 m (about 470 particles, 150-300 steps) both gamma_W = 7 and gamma_W = 1.4 must
+run to 0.2 ms with nothing non-finite and every particle inside the box, and the wall gauge
+must see the reflected shock. gamma_W = 1.4 used to lose water through the wall at
+0.082 ms (issue 4): the wall lacked the quadratic (beta) part of the artificial viscosity
+(sphkit.boundaries.sa_beta). The stiffer water (gamma_W = 7) must give the higher, earlier
+reflected peak (Manenti et al. sec. 5.2).
 """
 from __future__ import annotations
 
@@ -18,19 +20,26 @@ from sphkit.validation.crown import energy_history, gauge_peaks
 DX = 0.01
 
 
-def _run(tmp_path, gamma):
-    scene = load_scene("explosion-crown-2d", [f"numerics.dx={DX}", f"phases.water.eos.gamma={gamma}"])
-    summary = run_scene(scene, tmp_path / f"crown-{gamma}", overwrite=True)
-    return scene, summary
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory):
+    out = {}
+    for gamma in (7.0, 1.4):
+        scene = load_scene("explosion-crown-2d", [f"numerics.dx={DX}", f"phases.water.eos.gamma={gamma}"])
+        summary = run_scene(scene, tmp_path_factory.mktemp(f"crown-{gamma}"), overwrite=True)
+        out[gamma] = scene, summary
+    return out
 
 
-def test_crown_gamma7_runs_to_0_2_ms_inside_the_box(tmp_path):
-    scene, summary = _run(tmp_path, 7.0)
-    assert summary.t == pytest.approx(2.0e-4)
+@pytest.mark.parametrize("gamma", [7.0, 1.4])
+def test_crown_runs_to_0_2_ms_inside_the_box(runs, gamma):
+    scene, summary = runs[gamma]
+    assert summary.t == pytest.approx(2.0e-4)      # no particle through a wall, nothing non-finite
     peaks = gauge_peaks(summary.path)
     wall = peaks["transverse-wall"]
     # The water reaches the wall and the reflected peak is GPa-scale (paper: ~1 GPa at
-    # ~0.07 ms; measured here 2.8 GPa at 0.088 ms at dx = 0.01, 3.1 GPa at dx = 0.005).
+    # ~0.07 ms). Measured at dx = 0.01: gamma_W = 7 2.0 GPa at 0.088 ms (3.0 GPa before
+    # the wall's beta term), gamma_W = 1.4 0.95 GPa at 0.097 ms (dx = 0.005: 3.1 GPa at
+    # 0.086 ms, 1.7 GPa at 0.097 ms).
     assert 0.05e-3 < wall["t_peak"] < 0.12e-3
     assert 0.5e9 < wall["peak"] < 10e9
     hist = energy_history(summary.path, water_phase=1, water_eos=scene.phase("water").eos)
@@ -39,8 +48,8 @@ def test_crown_gamma7_runs_to_0_2_ms_inside_the_box(tmp_path):
     assert hist["total"][-1] < hist["total"][0]
 
 
-@pytest.mark.xfail(strict=True, reason="issue 4: with gamma_W = 1.4 water hits the "
-                   "wall at ~500 m/s and goes through it (0.082 ms at dx = 0.01)")
-def test_crown_gamma1_4_runs_to_0_2_ms(tmp_path):
-    _, summary = _run(tmp_path, 1.4)
-    assert summary.t == pytest.approx(2.0e-4)
+def test_stiffer_water_gives_the_higher_earlier_reflected_peak(runs):
+    stiff = gauge_peaks(runs[7.0][1].path)["transverse-wall"]
+    soft = gauge_peaks(runs[1.4][1].path)["transverse-wall"]
+    assert stiff["peak"] > 1.3 * soft["peak"]
+    assert stiff["t_peak"] < soft["t_peak"]

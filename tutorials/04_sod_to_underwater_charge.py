@@ -133,9 +133,11 @@ ax.set_title(f"t = {tmid * 1e3:.3f} ms")
 fig.savefig(OUT / "crown_pressure.png", dpi=110)
 
 # %% [markdown]
-# What to take away: the wall gauge sees the reflected shock at GPa level (3 GPa at
-# 0.083 ms at dx = 0.005 m; the paper reports about 1 GPa at about 0.07 ms), and the run
+# What to take away: the wall gauge sees the reflected shock at GPa level (3.1 GPa at
+# 0.086 ms at dx = 0.005 m; the paper reports about 1 GPa at about 0.07 ms), and the run
 # stays inside the box. The mechanical energy falls by about 30 %: the liquid's
 # artificial viscosity (alpha 0.2, beta 10) and XSPH remove it and the liquid phase has no
-# energy equation to store it as heat. The softer gamma_W = 1.4 water still goes through
-# the wall at ~0.07 ms (issue 4, a strict xfail in tests/test_crown.py).
+# energy equation to store it as heat. The softer gamma_W = 1.4 water (try
+# `--set phases.water.eos.gamma=1.4`) gives the lower, later peak, 1.7 GPa at 0.097 ms;
+# it used to go through the wall at ~0.07 ms until the walls got the quadratic (beta) part
+# of the artificial viscosity (issue 4, sphkit/boundaries/sa_beta.py).

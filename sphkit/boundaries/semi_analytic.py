@@ -16,6 +16,7 @@ fluid particle:
     continuity     drho_i/dt += -rho_i u_i . G                                    [kg/m3/s]
     pressure       dv_i/dt   += (p_i + pw_i) / rho_i G + M g                      [m/s2]
     Monaghan AV    dv_i/dt   += 2 alpha c_i h TLn u_i                             [m/s2]
+                            + 4 beta h^2 sum_e K3_e min(u_n,e, 0)^2 n_e            [m/s2]
     laminar        dv_i/dt   += 4 nu_i [s L u_i + (1 - s) TL u_i]   (s = 1 no-slip) [m/s2]
     energy (gas)   de_i/dt   += (p_i / rho_i^2) drho_wall - u_i . a_AV,wall       [W/kg]
     reaction       dv_i/dt   += -c_i^2 ln((h + zeta - zeta_min)/h)/h n  if zeta < zeta_min and
@@ -46,10 +47,17 @@ within 4 s (23 % rms); without the clamp, the slight over-completeness of the su
 a wall (S_i + Omega_i = 1.03 on the first row) pushed the floor pressure up every step
 and the tank oscillated (58 % rms at 8 s).
 
-The artificial viscosity acts on the normal velocity whether the particle approaches or
-leaves (as in SPHERA); its beta part is not applied at walls. Walls may slide in their own
-plane (2D tank-box sides): every velocity above is then relative to the nearest element's
-velocity u_w.
+The artificial viscosity acts on the normal velocity: its alpha part whether the particle
+approaches or leaves (as in SPHERA), its quadratic beta part (Monaghan 1992), with
+K3 = int_V' (n . r_hat)^3 W'/r^2 dV of :mod:`sphkit.boundaries.sa_beta`, only on approach,
+as between particles. Without the beta part the wall was far softer than a particle
+contact at high speed: in explosion-crown-2d with gamma_W = 1.4 (dx = 0.01) water reached
+the wall at 920 m/s and went through it at 0.082 ms, the time step (CFL 0.25, 0.1, 0.05)
+and the reaction range (dx/4 or the compressed spacing) making no difference; with it the
+same run ends at 0.2 ms with no particle nearer the wall than 0.3 dx (measured, issue 4).
+Its time step limit is :meth:`SemiAnalyticRuntime.damping_rate`. Walls may slide in their
+own plane (2D tank-box sides): every velocity above is then relative to the nearest
+element's velocity u_w.
 
 The integrals are computed once per rate evaluation for the fluid particles near a wall
 (an :class:`~sphkit.boundaries.wall_geometry.ElementGrid` finds their elements), with
@@ -70,6 +78,7 @@ from ..terms.base import Term
 from ..vec import dot, like
 from . import wall_geometry as wg
 from .base import BoundaryModel
+from .sa_beta import plane_k3, plane_ratio
 from .sa_integrals import (kernel_id, mesh_integrals, polyline_integrals, sa_elements_2d,
                            sa_elements_3d)
 
@@ -83,7 +92,7 @@ class SAIntegrals(Term):
     name = "semi-analytic wall integrals"
     kind = "wall"
     writes = ("om",)
-    equation = "Omega, G, M, L, TL, TLn over V' (support beyond the wall)"
+    equation = "Omega, G, M, L, TL, TLn, K3 over V' (support beyond the wall)"
     reference = "Di Monaco et al. 2011 sec. 3"
 
     def describe(self):
@@ -101,6 +110,8 @@ SAContinuity = _wall_term("wall continuity", "drho_i/dt += -rho_i u_i . G")
 SAPressure = _wall_term("wall pressure", "dv_i/dt += (p_i + pw_i)/rho_i G + M g")
 SAReaction = _wall_term("wall elastic reaction", "dv_i/dt += -c_i^2 ln((h + zeta - dx/4)/h)/h n, zeta < dx/4")
 SAArtificialViscosity = _wall_term("wall artificial viscosity", "dv_i/dt += 2 alpha c_i h TLn u_i")
+SAArtificialViscosityBeta = _wall_term("wall artificial viscosity (quadratic)",
+                                       "dv_i/dt += 4 beta h^2 sum_e K3_e min(u_n,e, 0)^2 n_e")
 SANoSlip = _wall_term("wall laminar viscosity (no-slip)", "dv_i/dt += 4 nu_i L u_i")
 SAFreeSlip = _wall_term("wall laminar viscosity (free-slip)", "dv_i/dt += 4 nu_i TL u_i")
 SAEnergy = _wall_term("wall energy", "de_i/dt += (p_i/rho_i^2) drho_wall - u_i . a_AV,wall")
@@ -288,13 +299,29 @@ def _plane_values(tab, zeta, R):
 
 
 @numba.njit(cache=True)
-def _integrals_row(i, x, A, B, T, N, PN, lo, inv, dims, off, idx, h, kid, R, order,
-                   group, open_edge, tab, V, om, G, M, L, TL, TLn, zeta, uw):
+def _add_beta(i, v, V, N, e, k3, KB, KG):
+    """KB_i += K3_e min(u_n, 0)^2 n_e and KG_i += K3_e |min(u_n, 0)|, u_n = (v_i - V_e) . n_e
+    (sphkit.boundaries.sa_beta)."""
+    dim = v.shape[1]
+    un = 0.0
+    for a in range(dim):
+        un += (v[i, a] - V[e, a]) * N[e, a]
+    if un < 0.0:
+        for a in range(dim):
+            KB[i, a] += k3 * un * un * N[e, a]
+        KG[i] -= k3 * un
+
+
+@numba.njit(cache=True)
+def _integrals_row(i, x, v, A, B, T, N, PN, lo, inv, dims, off, idx, h, kid, R, order,
+                   group, open_edge, tab, V, om, G, M, L, TL, TLn, zeta, uw, KB, KG):
     dim = x.shape[1]
     om[i] = 0.0
     L[i] = 0.0
+    KG[i] = 0.0
     for a in range(dim):
         G[i, a] = 0.0
+        KB[i, a] = 0.0
         for b in range(dim):
             M[i, a, b] = 0.0
             TL[i, a, b] = 0.0
@@ -314,6 +341,7 @@ def _integrals_row(i, x, A, B, T, N, PN, lo, inv, dims, off, idx, h, kid, R, ord
             e = firsts[q]
             om[i] += row[0]
             L[i] += row[2]
+            _add_beta(i, v, V, N, e, row[6], KB, KG)
             for a in range(dim):
                 G[i, a] += row[1] * N[e, a]
                 for b in range(dim):
@@ -337,6 +365,11 @@ def _integrals_row(i, x, A, B, T, N, PN, lo, inv, dims, off, idx, h, kid, R, ord
         lap = row[1 + dim]
         lapn = row[2 + dim]
         L[i] += lap
+        ze = 0.0                  # distance to the element's line / plane
+        for a in range(dim):
+            ze += (x[i, a] - (A[e, a] if dim == 2 else T[e, 0, a])) * N[e, a]
+        if 0.0 <= ze < R:
+            _add_beta(i, v, V, N, e, lapn * _plane_values(tab, ze, R)[7], KB, KG)
         q = 3 + dim
         for a in range(dim):
             for b in range(a, dim):
@@ -352,8 +385,8 @@ def _integrals_row(i, x, A, B, T, N, PN, lo, inv, dims, off, idx, h, kid, R, ord
 
 
 @numba.njit(parallel=True, cache=True)
-def _integrals(n, x, held, A, B, T, N, PN, lo, inv, dims, off, idx, h, kid, R, order,
-               group, open_edge, tab, V, om, G, M, L, TL, TLn, zeta, uw):
+def _integrals(n, x, v, held, A, B, T, N, PN, lo, inv, dims, off, idx, h, kid, R, order,
+               group, open_edge, tab, V, om, G, M, L, TL, TLn, zeta, uw, KB, KG):
     """Integrals of every fluid particle; held ones (bed grains, drained particles, whose
     rates are zeroed anyway) and those whose grid cell lists no element get zeros
     (omega = 0: no wall terms; zeta = inf). The grain states are
@@ -370,15 +403,17 @@ def _integrals(n, x, held, A, B, T, N, PN, lo, inv, dims, off, idx, h, kid, R, o
             TL[i, :, :] = 0.0
             TLn[i, :, :] = 0.0
             uw[i, :] = 0.0
+            KB[i, :] = 0.0
+            KG[i] = 0.0
             continue
-        _integrals_row(i, x, A, B, T, N, PN, lo, inv, dims, off, idx, h, kid, R, order,
-                       group, open_edge, tab, V, om, G, M, L, TL, TLn, zeta, uw)
+        _integrals_row(i, x, v, A, B, T, N, PN, lo, inv, dims, off, idx, h, kid, R, order,
+                       group, open_edge, tab, V, om, G, M, L, TL, TLn, zeta, uw, KB, KG)
 
 
 # ---- numba: rates ------------------------------------------------------------------------
 @numba.njit(cache=True)
 def _rates_row(i, v, m, rho, p, c, phase, mu, drho, dv, de, om, G, M, L, TL, TLn, zeta, uw,
-               sw, swp, alpha, gas, g, slip, h, w0, zmin):
+               KB, sw, swp, alpha, beta, gas, g, slip, h, w0, zmin):
     if om[i] <= 0.0:            # no wall within the support
         return
     dim = v.shape[1]
@@ -394,6 +429,7 @@ def _rates_row(i, v, m, rho, p, c, phase, mu, drho, dv, de, om, G, M, L, TL, TLn
     vw0 = m[i] / rho_i * w0
     pw = (swp[i] + vw0 * p[i]) / (sw[i] + vw0)
     k_av = 2.0 * alpha[ph] * c[i] * h
+    k_beta = 4.0 * beta[ph] * h * h
     nu = mu[i] / rho_i if mu.shape[0] > 0 else 0.0
     work_av = 0.0
     for a in range(dim):
@@ -406,7 +442,7 @@ def _rates_row(i, v, m, rho, p, c, phase, mu, drho, dv, de, om, G, M, L, TL, TLn
             acc += M[i, a, b] * g[b]
             av += TLn[i, a, b] * ub
             visc += TL[i, a, b] * ub
-        av *= k_av
+        av = av * k_av + k_beta * KB[i, a]
         if nu > 0.0:
             visc = 4.0 * nu * (slip * L[i] * ua + (1.0 - slip) * visc)
         else:
@@ -429,11 +465,11 @@ def _rates_row(i, v, m, rho, p, c, phase, mu, drho, dv, de, om, G, M, L, TL, TLn
 
 @numba.njit(parallel=True, cache=True)
 def _rates(n, v, m, rho, p, c, phase, mu, drho, dv, de, om, G, M, L, TL, TLn, zeta, uw,
-           sw, swp, alpha, gas, g, slip, h, w0, zmin):
+           KB, sw, swp, alpha, beta, gas, g, slip, h, w0, zmin):
     for i in prange(n):
         if om[i] > 0.0:         # a wall within the support (the call itself costs per array)
             _rates_row(i, v, m, rho, p, c, phase, mu, drho, dv, de, om, G, M, L, TL, TLn, zeta,
-                       uw, sw, swp, alpha, gas, g, slip, h, w0, zmin)
+                       uw, KB, sw, swp, alpha, beta, gas, g, slip, h, w0, zmin)
 
 
 # ---- the model -------------------------------------------------------------------------
@@ -473,6 +509,8 @@ class SemiAnalyticWall(BoundaryModel):
         terms = [SAContinuity(), SAPressure(), SAReaction()]
         if any(p.alpha > 0 for p in phases):
             terms.append(SAArtificialViscosity())
+        if any(p.beta > 0 for p in phases):
+            terms.append(SAArtificialViscosityBeta())
         if any(p.viscosity > 0 for p in phases):
             terms.append(SANoSlip() if self.slip == "no-slip" else SAFreeSlip())
         if any(p.kind == "gas" for p in phases):
@@ -492,20 +530,23 @@ PLANE_ROWS = 1025
 
 def plane_table(kernel, h, dim, rows=PLANE_ROWS):
     """Integrals of an infinite flat wall at distances zeta_k = k R/(rows-1), columns
-    (Omega, G.n, L, L_n, M_nn, M_tt) [-, 1/m, 1/m2, 1/m2, -, -]; computed with one element
-    much larger than the support (8-point Gauss pieces). Linear interpolation between rows
-    errs by < 1e-5 of the largest value in each column (tested)."""
+    (Omega, G.n, L, L_n, M_nn, M_tt, K3, K3/L_n) [-, 1/m, 1/m2, 1/m2, -, -, 1/m3, 1/m];
+    computed with one element much larger than the support (8-point Gauss pieces), K3 as
+    in :mod:`sphkit.boundaries.sa_beta`. Linear interpolation between rows errs by < 1e-5
+    of the largest value in each column (tested)."""
     R = kernel.support * h
     big = 1e3 * R
-    out = np.zeros((rows, 6))
+    out = np.zeros((rows, 8))
     for k, z in enumerate(np.linspace(0.0, R, rows)):
         if dim == 2:
             wi = polyline_integrals([0.0, z], [[big, 0.0]], [[-big, 0.0]], [[0.0, 1.0]], h, kernel)
-            out[k] = wi.omega, wi.grad[1], wi.lap, wi.lap_n, wi.moment[1, 1], wi.moment[0, 0]
+            out[k, :6] = wi.omega, wi.grad[1], wi.lap, wi.lap_n, wi.moment[1, 1], wi.moment[0, 0]
         else:
             tri = [[[-big, -big, 0.0], [big, -big, 0.0], [0.0, big, 0.0]]]
             wi = mesh_integrals([0.0, 0.0, z], tri, [[0.0, 0.0, 1.0]], h, kernel)
-            out[k] = wi.omega, wi.grad[2], wi.lap, wi.lap_n, wi.moment[2, 2], wi.moment[0, 0]
+            out[k, :6] = wi.omega, wi.grad[2], wi.lap, wi.lap_n, wi.moment[2, 2], wi.moment[0, 0]
+    out[:, 6] = plane_k3(kernel, h, dim, np.linspace(0.0, R, rows))
+    out[:, 7] = plane_ratio(out[:, 6], out[:, 3])
     return out
 
 
@@ -537,8 +578,11 @@ class SemiAnalyticRuntime:
         self.L = np.zeros(n)
         self.zeta = np.full(n, np.inf)     # signed distance to the nearest element [m]
         self.uw = np.zeros((n, d))         # velocity of the nearest element [m/s]
+        self.KB = np.zeros((n, d))         # sum_e K3_e min(u_n,e, 0)^2 n_e [1/(m s2)]
+        self.KG = np.zeros(n)              # sum_e K3_e |min(u_n,e, 0)| [1/(m2 s)]
         phases = s.phases
         self.alpha = np.array([p.alpha for p in phases], dtype=np.float64)
+        self.beta = np.array([p.beta for p in phases], dtype=np.float64)
         self.gas = np.array([p.kind == "gas" for p in phases], dtype=np.bool_)
         self.g = np.asarray(s.gravity, dtype=np.float64)
         self.slip = 1.0 if model.slip == "no-slip" else 0.0
@@ -555,17 +599,29 @@ class SemiAnalyticRuntime:
             held, _ = self.sim.held_masks()
             if held is None:
                 held = self._none_held
-            _integrals(self.n, F.x, held, *self._geo, self.h, self.kid, self.R, self.model.order,
+            _integrals(self.n, F.x, F.v, held, *self._geo, self.h, self.kid, self.R, self.model.order,
                        self.geometry.group, self.geometry.open_edge, self.table,
                        np.ascontiguousarray(self.geometry.V), self.omega, self.G, self.M, self.L,
-                       self.TL, self.TLn, self.zeta, self.uw)
+                       self.TL, self.TLn, self.zeta, self.uw, self.KB, self.KG)
         elif action == "rates":
             de = R.de if len(R.de) else np.zeros(1)
             _rates(self.n, F.v, F.m, F.rho, F.p, F.c, F.phase, F.mu, R.drho, R.dv, de, self.omega,
-                   self.G, self.M, self.L, self.TL, self.TLn, self.zeta, self.uw, R.sw, R.swp,
-                   self.alpha, self.gas, self.g, self.slip, self.h, self.w0, self.zmin)
+                   self.G, self.M, self.L, self.TL, self.TLn, self.zeta, self.uw, self.KB, R.sw,
+                   R.swp, self.alpha, self.beta, self.gas, self.g, self.slip, self.h, self.w0, self.zmin)
         else:
             raise KeyError(f"unknown wall action {action!r}")
+
+    def damping_rate(self, F):
+        """Rate gamma_i [1/s] at which the wall's artificial viscosity damps the normal
+        velocity: the derivative of its acceleration with respect to u_n,
+
+            gamma_i = 2 alpha c_i h |tr TLn_i| + 8 beta h^2 sum_e K3_e |min(u_n,e, 0)|,
+
+        so that a step with gamma dt <= 1 cannot reverse u_n (see time_step_limits)."""
+        n = self.n
+        ph = F.phase[:n]
+        tln = -np.trace(self.TLn, axis1=1, axis2=2)
+        return 2.0 * self.alpha[ph] * F.c[:n] * self.h * tln + 8.0 * self.beta[ph] * self.h ** 2 * self.KG
 
     def penetrations(self, x, dx):
         """Fluid particles on the solid side of the wall (pseudo-normal signed distance < 0)."""
