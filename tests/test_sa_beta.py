@@ -46,14 +46,16 @@ def test_plane_k3_matches_a_direct_quadrature(dim, zeta):
     assert plane_k3(k, 1.0, dim, [zeta])[0] == pytest.approx(ref, rel=1e-7)
 
 
-def _approaching_block(u, lower, upper):
-    raw = liquid_box()
-    raw["walls"] = {"model": "semi-analytic", "lower": [0.0, 0.0], "upper": [1.0, 0.6], "open_top": False}
-    raw["gravity"] = {"g": [0.0, 0.0]}
+def _approaching_block(u, lower, upper, box=(1.0, 0.6), dx=0.025):
+    dim = len(lower)
+    raw = liquid_box(dim=dim)
+    raw["walls"] = {"model": "semi-analytic", "lower": [0.0] * dim, "upper": list(box), "open_top": False}
+    raw["domain"] = {"lower": [-0.5] * dim, "upper": [b + 0.5 for b in box]}
+    raw["gravity"] = {"g": [0.0] * dim}
     raw["phases"]["water"]["regions"] = [{"shape": "box", "lower": lower, "upper": upper}]
     raw["phases"]["water"]["velocity"] = u
     raw["phases"]["water"]["artificial_viscosity"] = {"alpha": 0.0, "beta": 10.0}
-    raw["numerics"]["dx"] = 0.025
+    raw["numerics"]["dx"] = dx
     sim = Simulation(scene_from_dict(raw))
     sim.evaluate()
     return sim
@@ -63,38 +65,49 @@ def _mirrored_sum(x, u, h, kernel, rho, beta, d):
     """-sum_j m_j Pi_ij grad_i W_ij over a lattice (spacing d) of the continuum beyond the
     wall x < 0 (normal n = +x): rho_j = rho, v_i - v_j = 2 u_n n, Pi_ij = beta mu^2 / rho,
     mu = h v_ij . x_ij / r^2 (approaching pairs) -- the particle term without eta."""
+    dim = len(x)
     R = kernel.support * h
     g = np.arange(-R + 0.5 * d, R, d)
-    X, Y = np.meshgrid(g[g < 0.0], x[1] + g, indexing="ij")
-    dxv = np.stack([x[0] - X.ravel(), x[1] - Y.ravel()], axis=1)       # x_i - x_j
+    axes = [g[g < 0.0]] + [x[a] + g for a in range(1, dim)]
+    pts = np.stack([a.ravel() for a in np.meshgrid(*axes, indexing="ij")], axis=1)
+    dxv = x[None, :] - pts                                             # x_i - x_j
     r = np.linalg.norm(dxv, axis=1)
     keep = (r > 0) & (r < R)
     dxv, r = dxv[keep], r[keep]
-    vij = np.array([2.0 * u[0], 0.0])
+    vij = np.zeros(dim)
+    vij[0] = 2.0 * u[0]
     vr = dxv @ vij
     mu = np.where(vr < 0.0, h * vr / r**2, 0.0)
     pi = beta * mu**2 / rho
-    grad = (kernel.dWdr(r, h, 2) / r)[:, None] * dxv
-    return -((rho * d * d * pi)[:, None] * grad).sum(axis=0)
+    grad = (kernel.dWdr(r, h, dim) / r)[:, None] * dxv
+    return -((rho * d**dim * pi)[:, None] * grad).sum(axis=0)
 
 
-def test_wall_beta_term_is_the_particle_sum_over_the_mirrored_fluid():
-    """A block moving at 50 m/s into the left wall of a box, away from the corners: the
-    wall's beta acceleration 4 beta h^2 KB_i equals the sum of Monaghan's quadratic term
-    over the mirrored continuum beyond the wall (lattice h/60, to 0.1 %; measured 2e-5), along +x."""
-    u = [-50.0, 0.0]
-    sim = _approaching_block(u, [0.0, 0.2], [0.2, 0.4])
+@pytest.mark.parametrize("dim", [2, 3])
+def test_wall_beta_term_is_the_particle_sum_over_the_mirrored_fluid(dim):
+    """A block moving at 50 m/s into the wall x = 0 of a box, away from edges and corners:
+    the wall's beta acceleration 4 beta h^2 KB_i equals the sum of Monaghan's quadratic
+    term over the mirrored continuum beyond the wall (lattice h/60 in 2D, h/30 in 3D, to
+    0.1 %; measured 2e-5 in 2D, 3e-5 in 3D), along +x."""
+    if dim == 2:
+        u = [-50.0, 0.0]
+        sim = _approaching_block(u, [0.0, 0.2], [0.2, 0.4])
+    else:
+        u = [-50.0, 0.0, 0.0]
+        sim = _approaching_block(u, [0.0, 0.1, 0.1], [0.1, 0.3, 0.3], box=(0.4, 0.4, 0.4), dx=0.05)
     w, s = sim.wall, sim.scene
     h, k = s.h, kernel_from_name(s.kernel)
     x = sim.F.x[: sim.n_fluid]
     first = np.flatnonzero(np.isclose(x[:, 0], x[:, 0].min()))
-    i = first[len(first) // 2]
+    centre = x[first, 1:].mean(axis=0)                  # of the block's face on the wall
+    i = first[int(np.argmin(np.linalg.norm(x[first, 1:] - centre, axis=1)))]
     assert 0.0 < x[i, 0] < 0.5 * w.R                    # the wall is well inside the support
+    assert np.all(x[i, 1:] > w.R)                       # the other walls are beyond it
     a_wall = 4.0 * 10.0 * h * h * w.KB[i]
-    ref = _mirrored_sum(x[i], u, h, k, sim.F.rho[i], 10.0, h / 60)
+    ref = _mirrored_sum(x[i], u, h, k, sim.F.rho[i], 10.0, h / (60 if dim == 2 else 30))
     assert a_wall[0] > 0.0
     assert a_wall[0] == pytest.approx(ref[0], rel=1e-3)
-    assert abs(a_wall[1]) < 1e-9 * a_wall[0] and abs(ref[1]) < 1e-3 * ref[0]
+    assert np.all(np.abs(a_wall[1:]) < 1e-9 * a_wall[0]) and np.all(np.abs(ref[1:]) < 1e-3 * ref[0])
 
 
 def test_wall_beta_term_acts_only_on_approach_and_points_into_the_fluid_at_a_corner():
