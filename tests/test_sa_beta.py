@@ -120,3 +120,36 @@ def test_wall_beta_term_acts_only_on_approach_and_points_into_the_fluid_at_a_cor
     i = int(np.argmin(x[:, 0] + x[:, 1]))
     assert np.all(corner.wall.KB[i] > 0.0)
     assert corner.wall.KB[i, 0] == pytest.approx(corner.wall.KB[i, 1], rel=1e-6)   # symmetric
+
+
+def _owned_k3_corner(xi, h, kernel, d):
+    """K3 of the wall x = 0 at the corner of the quadrant x, y > 0 of fluid, by a lattice
+    (spacing d) over the solid, each point owned by the wall its ray from xi crosses
+    first (the ray ownership of sphkit.boundaries.sa_integrals)."""
+    R = kernel.support * h
+    g = np.arange(-R + 0.5 * d, R, d)
+    P = np.stack([a.ravel() for a in np.meshgrid(xi[0] + g, xi[1] + g, indexing="ij")], axis=1)
+    rv = P - xi
+    r = np.linalg.norm(rv, axis=1)
+    keep = ((P[:, 0] < 0) | (P[:, 1] < 0)) & (r < R) & (r > 0)
+    rv, r = rv[keep], r[keep]
+    with np.errstate(divide="ignore"):
+        tx = np.where(rv[:, 0] < 0, xi[0] / -np.minimum(rv[:, 0], -1e-300), np.inf)
+        ty = np.where(rv[:, 1] < 0, xi[1] / -np.minimum(rv[:, 1], -1e-300), np.inf)
+    own = tx < ty
+    c = rv[own, 0] / r[own]
+    return np.sum(c**3 * kernel.dWdr(r[own], h, 2) / r[own] ** 2) * d * d
+
+
+def test_corner_k3_from_the_plane_ratio_is_within_5_percent_of_the_owned_integral():
+    """Off the table (a box corner) an element's K3 is its exact L_n times the plane ratio
+    K3/L_n; against the integral over the rays it owns that errs by -2.7 % here (measured
+    over corner positions: at most 4.5 %, quintic and Wendland C2)."""
+    corner = _approaching_block([-50.0, -50.0], [0.0, 0.0], [0.1, 0.1])
+    s = corner.scene
+    h, k = s.h, kernel_from_name(s.kernel)
+    x = corner.F.x[: corner.n_fluid]
+    i = int(np.argmin(x[:, 0] + x[:, 1]))
+    ref = _owned_k3_corner(x[i], h, k, h / 250)
+    got = corner.wall.KB[i, 0] / 50.0**2
+    assert got == pytest.approx(ref, rel=0.05)

@@ -35,7 +35,8 @@ with cos psi_m = zeta/R. These give the infinite-plane column of the wall table
 element is taken as its exact L_n times the plane ratio K3/L_n at the element's distance
 (:func:`plane_ratio`), the way SPHERA takes its 2D viscous integrals from the
 infinite-wall table: exact on a flat wall, the share of the support each element owns
-elsewhere.
+elsewhere. At a box corner that errs by -0.2 to -4.5 % against the integral over the rays
+each element owns (lattice quadrature, quintic and Wendland C2; tests/test_sa_beta.py).
 """
 from __future__ import annotations
 

@@ -617,7 +617,9 @@ class SemiAnalyticRuntime:
 
             gamma_i = 2 alpha c_i h |tr TLn_i| + 8 beta h^2 sum_e K3_e |min(u_n,e, 0)|,
 
-        so that a step with gamma dt <= 1 cannot reverse u_n (see time_step_limits)."""
+        so that a step with gamma dt <= 1 cannot reverse u_n (see time_step_limits). In
+        explosion-crown-2d at dx = 0.005 the CFL step came to gamma dt = 0.96 (gamma_W = 1.4)
+        and 0.77 (gamma_W = 7) at most, so this limit did not bind there (measured)."""
         n = self.n
         ph = F.phase[:n]
         tln = -np.trace(self.TLn, axis1=1, axis2=2)
