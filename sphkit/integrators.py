@@ -47,7 +47,7 @@ def time_step_limits(sim) -> dict[str, float]:
     if damping is not None:
         gam = damping(F)
         if held is not None:
-            gam = gam[free]
+            gam = gam[~imposed]
         gmax = float(np.max(gam, initial=0.0))
         if gmax > 0:
             limits["wall-av"] = 1.0 / gmax
