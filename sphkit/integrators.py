@@ -1,6 +1,6 @@
 """Time integrators and the adaptive time step.
 
-Both act on the fluid rows of the state and call ``sim.evaluate(dt)`` for rates; after
+They act on the fluid rows of the state and call ``sim.evaluate(dt)`` for rates; after
 every position update ``sim.wrap_positions()`` brings particles back into the domain
 along periodic axes (a no-op without them).
 
@@ -9,10 +9,17 @@ the fluid particles that move (see :func:`time_step_limits`):
 
     dt_cfl   = C h / max(c_i + |v_i|)
     dt_force = 0.25 sqrt(h / max |a_i|)
-    dt_visc  = 0.125 h^2 / max(mu_i / rho_i)
-    dt_wall  = 1 / max gamma_i     (semi-analytic walls: gamma_i the rate at which the wall's
-                                    artificial viscosity damps the normal velocity, so that
-                                    one step cannot reverse it; see SemiAnalyticRuntime)
+    dt_visc  = 0.125 h^2 / max(mu_i / rho_i)    x k/2
+    dt_wall  = 1 / max gamma_i                   x k/2   (semi-analytic walls: gamma_i is
+               the rate at which the wall's artificial viscosity damps the normal velocity,
+               so that one step cannot reverse it; see SemiAnalyticRuntime)
+
+with k the decay range of the scheme (``diffusion_range``): it is stable on
+dy/dt = -lambda y for lambda dt <= k. Both limits were set for k = 2 (forward Euler, and
+the two-stage midpoint form of ``symplectic``). The one-evaluation ``pec`` is stable
+there only for lambda dt <= 1 (its amplification matrix [[1 - z, z^2/2], [1, -z/2]],
+z = lambda dt, has the eigenvalue -1 at z = 1), so its two limits are halved (measured:
+with the full viscous limit flushing-2d went unstable at t = 1.27 s).
 """
 from __future__ import annotations
 
@@ -42,7 +49,7 @@ def time_step_limits(sim) -> dict[str, float]:
         nu = F.mu[:n] / F.rho[:n]
         nu = float(np.max(nu[~imposed] if held is not None else nu, initial=0.0))
         if nu > 0:
-            limits["viscous"] = 0.125 * h * h / nu
+            limits["viscous"] = 0.125 * h * h / nu * sim.integrator.diffusion_range / 2.0
     damping = getattr(sim.wall, "damping_rate", None)
     if damping is not None:
         gam = damping(F)
@@ -50,7 +57,7 @@ def time_step_limits(sim) -> dict[str, float]:
             gam = gam[~imposed]
         gmax = float(np.max(gam, initial=0.0))
         if gmax > 0:
-            limits["wall-av"] = 1.0 / gmax
+            limits["wall-av"] = sim.integrator.diffusion_range / 2.0 / gmax
     return limits
 
 
@@ -95,6 +102,7 @@ class ForwardEuler:
     name = "euler"
     evaluations = 1
     reuses_rates = False
+    diffusion_range = 2.0     # stable on dy/dt = -lambda y for lambda dt <= this
 
     def step(self, sim, dt_max: float) -> float:
         sim.evaluate()
@@ -115,6 +123,7 @@ class Symplectic:
     name = "symplectic"
     evaluations = 2
     reuses_rates = False      # True: the half step takes the rates of the previous step
+    diffusion_range = 2.0     # stable on dy/dt = -lambda y for lambda dt <= this
 
     def step(self, sim, dt_max: float) -> float:
         if not (self.reuses_rates and sim.rates_current):
@@ -143,6 +152,7 @@ class PredictEvaluateCorrect(Symplectic):
     name = "pec"
     evaluations = 1
     reuses_rates = True
+    diffusion_range = 1.0
 
 
 INTEGRATORS = {"euler": ForwardEuler, "symplectic": Symplectic, "pec": PredictEvaluateCorrect}

@@ -78,3 +78,38 @@ def test_pec_resume_repeats_the_uninterrupted_run(tmp_path):
         np.testing.assert_array_equal(a[name], b[name], err_msg=name)
     with open_run(tmp_path / "whole") as run:
         assert run.attrs["evaluations"] == run.attrs["steps"] + 1
+
+
+class _Decay:
+    """A stand-in simulation whose only rate is dv/dt = -lambda v, stepped with a fixed dt:
+    the integrators' decay range (``diffusion_range``) on the real step code."""
+
+    def __init__(self, z):
+        from sphkit.fields import allocate
+        self.F, self.R = allocate(set(), 1, 1)
+        self.F.v[0, 0] = 1.0
+        self.n_fluid, self.lam, self.dt = 1, z, 1.0
+        self.rates_current = False
+        self.diag = type("Diag", (), {"dt_limit": ""})()
+
+    def evaluate(self):
+        self.R.dv[:] = -self.lam * self.F.v
+        self.rates_current = True
+
+    def time_step(self):
+        return self.dt
+
+    def wrap_positions(self):
+        pass
+
+
+@pytest.mark.parametrize("name", ["euler", "symplectic", "pec"])
+def test_decay_range(name):
+    from sphkit.integrators import INTEGRATORS
+    integrator = INTEGRATORS[name]()
+    k = integrator.diffusion_range
+    for z, decays in ((0.95 * k, True), (1.05 * k, False)):
+        sim = _Decay(z)
+        for _ in range(400):
+            integrator.step(sim, np.inf)
+        assert (abs(sim.F.v[0, 0]) < 1.0) == decays, (name, z, sim.F.v[0, 0])
