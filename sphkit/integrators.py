@@ -18,8 +18,10 @@ with k the decay range of the scheme (``diffusion_range``): it is stable on
 dy/dt = -lambda y for lambda dt <= k. Both limits were set for k = 2 (forward Euler, and
 the two-stage midpoint form of ``symplectic``). The one-evaluation ``pec`` is stable
 there only for lambda dt <= 1 (its amplification matrix [[1 - z, z^2/2], [1, -z/2]],
-z = lambda dt, has the eigenvalue -1 at z = 1), so its two limits are halved (measured:
-with the full viscous limit flushing-2d went unstable at t = 1.27 s).
+z = lambda dt, has the eigenvalue -1 at z = 1), so its two limits are halved. Measured
+on flushing-2d with ``pec``: with the full viscous limit a grain shot out at 27 m/s at
+t = 1.27 s; with the halved one a slow grain (0.03 m/s) crept through the right wall below
+the opening at t = 1.63 s. The symplectic run completes the 11 s.
 """
 from __future__ import annotations
 
@@ -147,7 +149,10 @@ class PredictEvaluateCorrect(Symplectic):
         full step:  v' = v + dt a(*),        x' = x + dt (v + v')/2,  rho' = rho + dt drho(*)
     The predictor's rates lag by half a step, an O(dt^2) change of the half-step state, so
     the scheme stays second order. The first step (and a step after the state was replaced,
-    e.g. on resume without stored rates) evaluates the rates at the current state."""
+    e.g. on resume without stored rates) evaluates the rates at the current state.
+    Its decay range is half that of ``symplectic`` (module docstring), so a run whose step
+    the viscous limit sets (flushing) takes twice the steps and gains nothing; runs at the
+    CFL limit (dam break, tanks, explosions) take the same steps at half the cost."""
 
     name = "pec"
     evaluations = 1
