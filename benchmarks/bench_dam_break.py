@@ -436,6 +436,10 @@ def profile_run(args, work: Path, results: Path, nt: int) -> dict:
             return "generated stage_k (numba)"
         if fname.endswith(os.path.join("loops", "cells.py")):
             return "neighbour search loops (cells.py, numba)"
+        if fname.endswith(os.path.join("loops", "steps.py")):
+            return "step updates and checks (steps.py, numba)"
+        if fname.endswith("threads.py"):
+            return "solver.py (Python+NumPy)"
         if fname.endswith("neighbours.py"):
             return "neighbour search glue (neighbours.py)"
         if fname.endswith("integrators.py"):
@@ -453,16 +457,18 @@ def profile_run(args, work: Path, results: Path, nt: int) -> dict:
     raw = st.stats
     totals: dict[str, float] = {}
 
-    def book(key, amount, depth=0):
+    def book(key, amount, path=()):
         """Own time of ``key`` on its group; library code (NumPy, h5py, builtins) on the
-        groups of its callers, in proportion to the time each caller spent in it."""
+        groups of its callers, in proportion to the time each caller spent in it (a
+        caller already on the path, i.e. recursion, is not followed again)."""
         g = group(key)
         if g is None:
-            callers = raw[key][4] if key in raw else {}
+            callers = {c: v for c, v in (raw[key][4] if key in raw else {}).items()
+                       if c not in path and c != key}
             weight = sum(c[3] for c in callers.values())
-            if depth < 40 and weight > 0:
+            if len(path) < 12 and weight > 0 and amount > 1e-6:
                 for ckey, c in callers.items():
-                    book(ckey, amount * c[3] / weight, depth + 1)
+                    book(ckey, amount * c[3] / weight, path + (key,))
                 return
             g = "other"
         totals[g] = totals.get(g, 0.0) + amount
