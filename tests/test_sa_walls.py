@@ -289,6 +289,33 @@ def test_a_block_thrown_at_a_wall_bounces_without_crossing_it():
     assert sim.F.v[: sim.n_fluid, 0].mean() > -0.5            # the block no longer moves left
 
 
+def test_elastic_reaction_acts_in_the_symplectic_corrector():
+    """A particle inside the reaction range (zeta < dx/4) approaching the wall slower than
+    the reaction's half-step kick dt/2 a_r: the predictor's velocity points away from the
+    wall, but the step still applies the reaction (its approach test reads the drift since
+    the previous evaluation, dt/2 v^n), so after one step the particle leaves the wall.
+    With the approach read from the predictor's velocity the reaction was off in the
+    corrector and the particle kept its approach velocity (flushing-3d, issue 5)."""
+    raw = _sa_box(lower=[0.0, 0.0], upper=[0.6, 0.9], open_top=False)
+    raw["gravity"] = {"g": [0.0, 0.0]}
+    sim = Simulation(scene_from_dict(raw))
+    x = sim.F.x[: sim.n_fluid]
+    i = int(np.argmin(x[:, 0] + 1e-3 * x[:, 1]))          # a particle of the first column
+    zmin = 0.25 * sim.scene.dx
+    x[i, 0] = 0.2 * zmin
+    sim.F.v[i] = [-0.2, 0.0]
+    sim.step()
+    w = sim.wall
+    a_r = sim.F.c[i] ** 2 * -np.log((sim.scene.h + 0.2 * zmin - zmin) / sim.scene.h) / sim.scene.h
+    assert 0.5 * sim.dt_prev * a_r > 0.2                    # the case: v* leaves the wall
+    assert w.zeta[i] < zmin
+    assert sim.F.v[i, 0] > 0.0                              # reflected (was -0.2 before)
+    for _ in range(20):
+        sim.step()
+        sim.check()
+    assert sim.F.x[i, 0] > 0.0
+
+
 @pytest.mark.parametrize("theta, bound", [(0.0, 0.06), (0.2, 0.02)])
 def test_short_hydrostatic_run_keeps_the_pressure(theta, bound):
     """1.5 s at dx = 0.05 with semi-analytic walls: nothing crosses a wall, and the

@@ -20,6 +20,8 @@ fluid particle:
     energy (gas)   de_i/dt   += (p_i / rho_i^2) drho_wall - u_i . a_AV,wall       [W/kg]
     reaction       dv_i/dt   += -c_i^2 ln((h + zeta - zeta_min)/h)/h n  if zeta < zeta_min and
                                 approaching (SPHERA; zeta_min = dx/4)             [m/s2]
+                   approaching: the drift d_i = x_i - x_i(previous evaluation) has
+                   d_i . G < 0 (the velocity u_i . G < 0 when d_i = 0)
 
 with the integrals of :mod:`sphkit.boundaries.sa_integrals` over the union of the elements
 near i: Omega = int W, G = int grad W = -grad_i Omega [1/m], M = int (x - x_i) (x) grad W
@@ -45,6 +47,17 @@ share in S_i and the hydrostatic wall part rho_i g . int_V' (x - x_i) W went uns
 within 4 s (23 % rms); without the clamp, the slight over-completeness of the support at
 a wall (S_i + Omega_i = 1.03 on the first row) pushed the floor pressure up every step
 and the tank oscillated (58 % rms at 8 s).
+
+Why "approaching" is read from the drift and not from u_i: in the symplectic scheme the
+predictor's velocity v* = v^n + dt/2 a^n already carries half of the reaction's kick, so
+a particle stopped by it looks as if it were leaving at the corrector, the reaction is
+off there, and the step v^{n+1} = v^n + dt a(*) keeps the approach velocity (measured,
+flushing-3d, issue 5: id 7813 at zeta = 8e-6 m, v_y = +0.295 m/s; reaction on at the
+predictor (a_y = -1.6e4 m/s2), off at the corrector (v*_y = -0.063 m/s), and the particle
+left through the back wall with v_y = +0.297 m/s). The drift between consecutive
+evaluations is dt/2 v^n at both evaluations of a symplectic step (x* - x^n, and x^{n+1} -
+x*_{n} = dt/2 v^{n+1}), dt v^n for Euler: its sign is that of the velocity the particle
+moves with over the step, so the switch no longer undoes itself.
 
 The artificial viscosity acts on the normal velocity whether the particle approaches or
 leaves (as in SPHERA); its beta part is not applied at walls. Walls may slide in their own
@@ -378,7 +391,7 @@ def _integrals(n, x, held, A, B, T, N, PN, lo, inv, dims, off, idx, h, kid, R, o
 # ---- numba: rates ------------------------------------------------------------------------
 @numba.njit(cache=True)
 def _rates_row(i, v, m, rho, p, c, phase, mu, drho, dv, de, om, G, M, L, TL, TLn, zeta, uw,
-               sw, swp, alpha, gas, g, slip, h, w0, zmin):
+               sw, swp, alpha, gas, g, slip, h, w0, zmin, drift):
     if om[i] <= 0.0:            # no wall within the support
         return
     dim = v.shape[1]
@@ -415,7 +428,14 @@ def _rates_row(i, v, m, rho, p, c, phase, mu, drho, dv, de, om, G, M, L, TL, TLn
         work_av += av * ua
     # Elastic reaction (SPHERA, Di Monaco et al. 2011 sec. 3.4): a log barrier within zmin
     # of the wall, for approaching particles only; along the analytic G (the wall normal).
-    if zeta[i] < zmin and un < 0.0:
+    # Approaching: the drift since the previous evaluation points at the wall (module
+    # docstring: the predictor's velocity would switch the reaction off at the corrector).
+    dn = 0.0
+    for a in range(dim):
+        dn += drift[i, a] * G[i, a]
+    if dn == 0.0:               # no drift recorded (first evaluation): the velocity's sign
+        dn = un
+    if zeta[i] < zmin and dn < 0.0:
         gg = 0.0
         for a in range(dim):
             gg += G[i, a] * G[i, a]
@@ -429,11 +449,11 @@ def _rates_row(i, v, m, rho, p, c, phase, mu, drho, dv, de, om, G, M, L, TL, TLn
 
 @numba.njit(parallel=True, cache=True)
 def _rates(n, v, m, rho, p, c, phase, mu, drho, dv, de, om, G, M, L, TL, TLn, zeta, uw,
-           sw, swp, alpha, gas, g, slip, h, w0, zmin):
+           sw, swp, alpha, gas, g, slip, h, w0, zmin, drift):
     for i in prange(n):
         if om[i] > 0.0:         # a wall within the support (the call itself costs per array)
             _rates_row(i, v, m, rho, p, c, phase, mu, drho, dv, de, om, G, M, L, TL, TLn, zeta,
-                       uw, sw, swp, alpha, gas, g, slip, h, w0, zmin)
+                       uw, sw, swp, alpha, gas, g, slip, h, w0, zmin, drift)
 
 
 # ---- the model -------------------------------------------------------------------------
@@ -549,9 +569,23 @@ class SemiAnalyticRuntime:
         self.zmin = 0.25 * s.dx
         self.w0 = float(sim.plan.kernel.W(np.zeros(1), s.h, d)[0])
         self._none_held = np.zeros(n, dtype=np.bool_)
+        # positions at the previous evaluation and the drift since then [m] (the reaction's
+        # approach test, module docstring); no drift before the first evaluation
+        self._x_prev = None
+        self.drift = np.zeros((n, d))
+
+    def _record_drift(self, x):
+        if self._x_prev is None:
+            self.drift[:] = 0.0
+        else:
+            np.subtract(x, self._x_prev, out=self.drift)
+            if self.sim.box is not None:        # a particle that crossed a seam moved little
+                self.drift[:] = self.sim.box.min_image(self.drift)
+        self._x_prev = x.copy()
 
     def run(self, action, F, R):
         if action == "integrals":
+            self._record_drift(F.x[: self.n])
             held, _ = self.sim.held_masks()
             if held is None:
                 held = self._none_held
@@ -563,7 +597,7 @@ class SemiAnalyticRuntime:
             de = R.de if len(R.de) else np.zeros(1)
             _rates(self.n, F.v, F.m, F.rho, F.p, F.c, F.phase, F.mu, R.drho, R.dv, de, self.omega,
                    self.G, self.M, self.L, self.TL, self.TLn, self.zeta, self.uw, R.sw, R.swp,
-                   self.alpha, self.gas, self.g, self.slip, self.h, self.w0, self.zmin)
+                   self.alpha, self.gas, self.g, self.slip, self.h, self.w0, self.zmin, self.drift)
         else:
             raise KeyError(f"unknown wall action {action!r}")
 
