@@ -289,27 +289,32 @@ def test_a_block_thrown_at_a_wall_bounces_without_crossing_it():
     assert sim.F.v[: sim.n_fluid, 0].mean() > -0.5            # the block no longer moves left
 
 
-def test_elastic_reaction_acts_in_the_symplectic_corrector():
-    """A particle inside the reaction range (zeta < dx/4) approaching the wall slower than
-    the reaction's half-step kick dt/2 a_r: the predictor's velocity points away from the
-    wall, but the step still applies the reaction (its approach test reads the drift since
-    the previous evaluation, dt/2 v^n), so after one step the particle leaves the wall.
-    With the approach read from the predictor's velocity the reaction was off in the
-    corrector and the particle kept its approach velocity (flushing-3d, issue 5)."""
+@pytest.mark.parametrize("frac, speed", [(0.2, 0.2), (0.004, 0.4)])
+def test_elastic_reaction_acts_in_the_symplectic_corrector(frac, speed):
+    """A particle at zeta = frac dx/4 approaching the wall at `speed` slower than the
+    reaction's half-step kick dt/2 a_r. (0.2, 0.2): the predictor's velocity points away
+    from the wall; (0.004, 0.4): the predictor's position is behind the wall, where the
+    wall's elements are back-facing and Omega = G = 0. Either way the step applies the
+    reaction (approach read from the drift since the previous evaluation, dt/2 v^n, along
+    grad zeta), so after one step the particle leaves the wall. With the approach read
+    from the predictor's velocity along G the particle kept its approach velocity, as in
+    flushing-3d at 0.164 s and 0.342 s (issue 5)."""
     raw = _sa_box(lower=[0.0, 0.0], upper=[0.6, 0.9], open_top=False)
     raw["gravity"] = {"g": [0.0, 0.0]}
     sim = Simulation(scene_from_dict(raw))
     x = sim.F.x[: sim.n_fluid]
     i = int(np.argmin(x[:, 0] + 1e-3 * x[:, 1]))          # a particle of the first column
     zmin = 0.25 * sim.scene.dx
-    x[i, 0] = 0.2 * zmin
-    sim.F.v[i] = [-0.2, 0.0]
+    zeta = frac * zmin
+    x[i, 0] = zeta
+    sim.F.v[i] = [-speed, 0.0]
     sim.step()
-    w = sim.wall
-    a_r = sim.F.c[i] ** 2 * -np.log((sim.scene.h + 0.2 * zmin - zmin) / sim.scene.h) / sim.scene.h
-    assert 0.5 * sim.dt_prev * a_r > 0.2                    # the case: v* leaves the wall
-    assert w.zeta[i] < zmin
-    assert sim.F.v[i, 0] > 0.0                              # reflected (was -0.2 before)
+    h = sim.scene.h
+    a_r = sim.F.c[i] ** 2 * -np.log((h + zeta - zmin) / h) / h
+    assert 0.5 * sim.dt_prev * a_r > speed                  # the kick reverses v*
+    if frac < 0.01:
+        assert 0.5 * sim.dt_prev * speed > zeta             # x* behind the wall
+    assert sim.F.v[i, 0] > 0.0                              # reflected (was -speed before)
     for _ in range(20):
         sim.step()
         sim.check()

@@ -18,10 +18,12 @@ fluid particle:
     Monaghan AV    dv_i/dt   += 2 alpha c_i h TLn u_i                             [m/s2]
     laminar        dv_i/dt   += 4 nu_i [s L u_i + (1 - s) TL u_i]   (s = 1 no-slip) [m/s2]
     energy (gas)   de_i/dt   += (p_i / rho_i^2) drho_wall - u_i . a_AV,wall       [W/kg]
-    reaction       dv_i/dt   += -c_i^2 ln((h + zeta - zeta_min)/h)/h n  if zeta < zeta_min and
-                                approaching (SPHERA; zeta_min = dx/4)             [m/s2]
-                   approaching: the drift d_i = x_i - x_i(previous evaluation) has
-                   d_i . G < 0 (the velocity u_i . G < 0 when d_i = 0)
+    reaction       dv_i/dt   += -c_i^2 ln((h + max(zeta, 0) - zeta_min)/h)/h n_zeta
+                                if zeta < zeta_min and approaching (SPHERA; zeta_min = dx/4) [m/s2]
+                   n_zeta = grad zeta: the unit gradient of the signed distance zeta to the
+                   nearest element (its normal over a face, from the closest point at an
+                   edge); approaching: the drift d_i = x_i - x_i(previous evaluation) has
+                   d_i . n_zeta < 0 (the velocity u_i . n_zeta < 0 when d_i = 0)
 
 with the integrals of :mod:`sphkit.boundaries.sa_integrals` over the union of the elements
 near i: Omega = int W, G = int grad W = -grad_i Omega [1/m], M = int (x - x_i) (x) grad W
@@ -54,7 +56,13 @@ a particle stopped by it looks as if it were leaving at the corrector, the react
 off there, and the step v^{n+1} = v^n + dt a(*) keeps the approach velocity (measured,
 flushing-3d, issue 5: id 7813 at zeta = 8e-6 m, v_y = +0.295 m/s; reaction on at the
 predictor (a_y = -1.6e4 m/s2), off at the corrector (v*_y = -0.063 m/s), and the particle
-left through the back wall with v_y = +0.297 m/s). The drift between consecutive
+left through the back wall with v_y = +0.297 m/s). Why along n_zeta and not along G
+(as before): the barrier is a function of zeta, so its force is along grad zeta; and the
+predictor can land a fast particle just behind the wall (zeta* < 0), where the wall's
+elements are back-facing and G has lost their part (measured, the same scene with the
+outlet duct open at the sides, t = 0.164 s: id 7812 at zeta = 4.9e-6 m, v_y = 0.33 m/s,
+zeta* = -2.7e-6 m; G there pointed out of the fluid, so neither the approach test nor
+the direction held). n_zeta is the same on both sides of the wall. The drift between consecutive
 evaluations is dt/2 v^n at both evaluations of a symplectic step (x* - x^n, and x^{n+1} -
 x*_{n} = dt/2 v^{n+1}), dt v^n for Euler: its sign is that of the velocity the particle
 moves with over the step, so the switch no longer undoes itself.
@@ -112,7 +120,8 @@ def _wall_term(name, equation):
 
 SAContinuity = _wall_term("wall continuity", "drho_i/dt += -rho_i u_i . G")
 SAPressure = _wall_term("wall pressure", "dv_i/dt += (p_i + pw_i)/rho_i G + M g")
-SAReaction = _wall_term("wall elastic reaction", "dv_i/dt += -c_i^2 ln((h + zeta - dx/4)/h)/h n, zeta < dx/4")
+SAReaction = _wall_term("wall elastic reaction",
+                        "dv_i/dt += -c_i^2 ln((h + max(zeta, 0) - dx/4)/h)/h grad zeta, zeta < dx/4, approaching")
 SAArtificialViscosity = _wall_term("wall artificial viscosity", "dv_i/dt += 2 alpha c_i h TLn u_i")
 SANoSlip = _wall_term("wall laminar viscosity (no-slip)", "dv_i/dt += 4 nu_i L u_i")
 SAFreeSlip = _wall_term("wall laminar viscosity (free-slip)", "dv_i/dt += 4 nu_i TL u_i")
@@ -302,7 +311,7 @@ def _plane_values(tab, zeta, R):
 
 @numba.njit(cache=True)
 def _integrals_row(i, x, A, B, T, N, PN, lo, inv, dims, off, idx, h, kid, R, order,
-                   group, open_edge, tab, V, om, G, M, L, TL, TLn, zeta, uw):
+                   group, open_edge, tab, V, om, G, M, L, TL, TLn, zeta, uw, nz):
     dim = x.shape[1]
     om[i] = 0.0
     L[i] = 0.0
@@ -315,6 +324,9 @@ def _integrals_row(i, x, A, B, T, N, PN, lo, inv, dims, off, idx, h, kid, R, ord
     elems, zeta[i], nearest = _near_elements(x, i, A, B, T, PN, dim, lo, inv, dims, off, idx, R)
     for a in range(dim):
         uw[i, a] = V[nearest, a] if nearest >= 0 else 0.0
+        nz[i, a] = 0.0
+    if nearest >= 0:
+        wg.distance_gradient(x, i, A, B, T, PN, nearest, nz[i])
     m = elems.shape[0]
     if m == 0:
         return
@@ -366,7 +378,7 @@ def _integrals_row(i, x, A, B, T, N, PN, lo, inv, dims, off, idx, h, kid, R, ord
 
 @numba.njit(parallel=True, cache=True)
 def _integrals(n, x, held, A, B, T, N, PN, lo, inv, dims, off, idx, h, kid, R, order,
-               group, open_edge, tab, V, om, G, M, L, TL, TLn, zeta, uw):
+               group, open_edge, tab, V, om, G, M, L, TL, TLn, zeta, uw, nz):
     """Integrals of every fluid particle; held ones (bed grains, drained particles, whose
     rates are zeroed anyway) and those whose grid cell lists no element get zeros
     (omega = 0: no wall terms; zeta = inf). The grain states are
@@ -383,15 +395,16 @@ def _integrals(n, x, held, A, B, T, N, PN, lo, inv, dims, off, idx, h, kid, R, o
             TL[i, :, :] = 0.0
             TLn[i, :, :] = 0.0
             uw[i, :] = 0.0
+            nz[i, :] = 0.0
             continue
         _integrals_row(i, x, A, B, T, N, PN, lo, inv, dims, off, idx, h, kid, R, order,
-                       group, open_edge, tab, V, om, G, M, L, TL, TLn, zeta, uw)
+                       group, open_edge, tab, V, om, G, M, L, TL, TLn, zeta, uw, nz)
 
 
 # ---- numba: rates ------------------------------------------------------------------------
 @numba.njit(cache=True)
 def _rates_row(i, v, m, rho, p, c, phase, mu, drho, dv, de, om, G, M, L, TL, TLn, zeta, uw,
-               sw, swp, alpha, gas, g, slip, h, w0, zmin, drift):
+               sw, swp, alpha, gas, g, slip, h, w0):
     if om[i] <= 0.0:            # no wall within the support
         return
     dim = v.shape[1]
@@ -426,34 +439,40 @@ def _rates_row(i, v, m, rho, p, c, phase, mu, drho, dv, de, om, G, M, L, TL, TLn
             visc = 0.0
         dv[i, a] += acc + av + visc
         work_av += av * ua
-    # Elastic reaction (SPHERA, Di Monaco et al. 2011 sec. 3.4): a log barrier within zmin
-    # of the wall, for approaching particles only; along the analytic G (the wall normal).
-    # Approaching: the drift since the previous evaluation points at the wall (module
-    # docstring: the predictor's velocity would switch the reaction off at the corrector).
-    dn = 0.0
-    for a in range(dim):
-        dn += drift[i, a] * G[i, a]
-    if dn == 0.0:               # no drift recorded (first evaluation): the velocity's sign
-        dn = un
-    if zeta[i] < zmin and dn < 0.0:
-        gg = 0.0
-        for a in range(dim):
-            gg += G[i, a] * G[i, a]
-        if gg > 0.0:
-            k = -c[i] * c[i] * np.log((h + max(zeta[i], 0.0) - zmin) / h) / h / np.sqrt(gg)
-            for a in range(dim):
-                dv[i, a] += k * G[i, a]
     if gas[ph]:
         de[i] += p[i] / (rho_i * rho_i) * dr - work_av
 
 
+@numba.njit(cache=True)
+def _reaction_row(i, v, c, zeta, uw, h, zmin, drift, nz, dv):
+    """Elastic reaction (SPHERA, Di Monaco et al. 2011 sec. 3.4): a log barrier within
+    zmin of the nearest element, for approaching particles only, along n_zeta = grad zeta.
+    Approaching: the drift since the previous evaluation points at the wall (module
+    docstring: the predictor's velocity would switch the reaction off at the corrector).
+    Also behind the wall (zeta < 0, where Omega may be 0): the barrier's full height."""
+    dim = v.shape[1]
+    dn = 0.0
+    vn = 0.0
+    for a in range(dim):
+        dn += drift[i, a] * nz[i, a]
+        vn += (v[i, a] - uw[i, a]) * nz[i, a]
+    if dn == 0.0:               # no drift recorded (first evaluation): the velocity's sign
+        dn = vn
+    if dn < 0.0:
+        k = -c[i] * c[i] * np.log((h + max(zeta[i], 0.0) - zmin) / h) / h
+        for a in range(dim):
+            dv[i, a] += k * nz[i, a]
+
+
 @numba.njit(parallel=True, cache=True)
 def _rates(n, v, m, rho, p, c, phase, mu, drho, dv, de, om, G, M, L, TL, TLn, zeta, uw,
-           sw, swp, alpha, gas, g, slip, h, w0, zmin, drift):
+           sw, swp, alpha, gas, g, slip, h, w0, zmin, drift, nz):
     for i in prange(n):
         if om[i] > 0.0:         # a wall within the support (the call itself costs per array)
             _rates_row(i, v, m, rho, p, c, phase, mu, drho, dv, de, om, G, M, L, TL, TLn, zeta,
-                       uw, sw, swp, alpha, gas, g, slip, h, w0, zmin, drift)
+                       uw, sw, swp, alpha, gas, g, slip, h, w0)
+        if zeta[i] < zmin:      # within the reaction range, or behind the wall
+            _reaction_row(i, v, c, zeta, uw, h, zmin, drift, nz, dv)
 
 
 # ---- the model -------------------------------------------------------------------------
@@ -557,6 +576,7 @@ class SemiAnalyticRuntime:
         self.L = np.zeros(n)
         self.zeta = np.full(n, np.inf)     # signed distance to the nearest element [m]
         self.uw = np.zeros((n, d))         # velocity of the nearest element [m/s]
+        self.nz = np.zeros((n, d))         # grad zeta: unit, into the fluid [-]
         phases = s.phases
         self.alpha = np.array([p.alpha for p in phases], dtype=np.float64)
         self.gas = np.array([p.kind == "gas" for p in phases], dtype=np.bool_)
@@ -592,12 +612,13 @@ class SemiAnalyticRuntime:
             _integrals(self.n, F.x, held, *self._geo, self.h, self.kid, self.R, self.model.order,
                        self.geometry.group, self.geometry.open_edge, self.table,
                        np.ascontiguousarray(self.geometry.V), self.omega, self.G, self.M, self.L,
-                       self.TL, self.TLn, self.zeta, self.uw)
+                       self.TL, self.TLn, self.zeta, self.uw, self.nz)
         elif action == "rates":
             de = R.de if len(R.de) else np.zeros(1)
             _rates(self.n, F.v, F.m, F.rho, F.p, F.c, F.phase, F.mu, R.drho, R.dv, de, self.omega,
                    self.G, self.M, self.L, self.TL, self.TLn, self.zeta, self.uw, R.sw, R.swp,
-                   self.alpha, self.gas, self.g, self.slip, self.h, self.w0, self.zmin, self.drift)
+                   self.alpha, self.gas, self.g, self.slip, self.h, self.w0, self.zmin, self.drift,
+                   self.nz)
         else:
             raise KeyError(f"unknown wall action {action!r}")
 

@@ -385,18 +385,23 @@ def cell_of(x, i, lo, inv_cell, dims):
 
 
 @numba.njit(cache=True)
-def _closest_segment(px, py, A, B, PN, e):
-    """(distance, signed distance by pseudo-normal) from (px, py) to segment e."""
+def _closest_point_segment(px, py, A, B, PN, e):
+    """Closest point (cx, cy) of segment e to (px, py) and the (pseudo-)normal (nx, ny)
+    there (not unit inside the segment)."""
     ax, ay = A[e, 0], A[e, 1]
     ex, ey = B[e, 0] - ax, B[e, 1] - ay
     t = ((px - ax) * ex + (py - ay) * ey) / (ex * ex + ey * ey)
     if t <= 0.0:
-        cx, cy, nx, ny = ax, ay, PN[e, 0, 0], PN[e, 0, 1]
-    elif t >= 1.0:
-        cx, cy, nx, ny = B[e, 0], B[e, 1], PN[e, 1, 0], PN[e, 1, 1]
-    else:
-        cx, cy = ax + t * ex, ay + t * ey
-        nx, ny = -ey, ex
+        return ax, ay, PN[e, 0, 0], PN[e, 0, 1]
+    if t >= 1.0:
+        return B[e, 0], B[e, 1], PN[e, 1, 0], PN[e, 1, 1]
+    return ax + t * ex, ay + t * ey, -ey, ex
+
+
+@numba.njit(cache=True)
+def _closest_segment(px, py, A, B, PN, e):
+    """(distance, signed distance by pseudo-normal) from (px, py) to segment e."""
+    cx, cy, nx, ny = _closest_point_segment(px, py, A, B, PN, e)
     dx, dy = px - cx, py - cy
     dist = math.sqrt(dx * dx + dy * dy)
     s = dx * nx + dy * ny
@@ -404,8 +409,9 @@ def _closest_segment(px, py, A, B, PN, e):
 
 
 @numba.njit(cache=True)
-def _closest_triangle(p, T, PN, e):
-    """(distance, signed distance) from point p to triangle e (Ericson 2005, 5.1.5 regions)."""
+def _closest_point_triangle(p, T, e):
+    """Closest point q of triangle e to point p and its feature k (0-2 vertices, 3-5
+    edges, 6 face: the index into PN) (Ericson 2005, 5.1.5 regions)."""
     a = T[e, 0]
     b = T[e, 1]
     c = T[e, 2]
@@ -440,6 +446,13 @@ def _closest_triangle(p, T, PN, e):
             else:
                 den = 1.0 / (va + vb + vc)
                 q, k = a + ab * (vb * den) + ac * (vc * den), 6
+    return q, k
+
+
+@numba.njit(cache=True)
+def _closest_triangle(p, T, PN, e):
+    """(distance, signed distance) from point p to triangle e."""
+    q, k = _closest_point_triangle(p, T, e)
     dv = p - q
     dist = math.sqrt(dv @ dv)
     s = dv @ PN[e, k]
@@ -453,6 +466,34 @@ def closest(x, i, A, B, T, PN, e):
     if x.shape[1] == 2:
         return _closest_segment(x[i, 0], x[i, 1], A, B, PN, e)
     return _closest_triangle(x[i].copy(), T, PN, e)
+
+
+@numba.njit(cache=True)
+def distance_gradient(x, i, A, B, T, PN, e, out):
+    """Unit gradient of the signed distance s to element e at row i of x, into out (D):
+    sign(s) (x_i - q)/|x_i - q| with q the closest point, the (pseudo-)normal at q if x_i
+    is on the element. It points into the fluid side."""
+    dim = x.shape[1]
+    if dim == 2:
+        cx, cy, nx, ny = _closest_point_segment(x[i, 0], x[i, 1], A, B, PN, e)
+        d0, d1, d2 = x[i, 0] - cx, x[i, 1] - cy, 0.0
+        n0, n1, n2 = nx, ny, 0.0
+    else:
+        q, k = _closest_point_triangle(x[i].copy(), T, e)
+        d0, d1, d2 = x[i, 0] - q[0], x[i, 1] - q[1], x[i, 2] - q[2]
+        n0, n1, n2 = PN[e, k, 0], PN[e, k, 1], PN[e, k, 2]
+    dist = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+    s = d0 * n0 + d1 * n1 + d2 * n2
+    if dist > 0.0:
+        f = (1.0 if s >= 0.0 else -1.0) / dist
+        g0, g1, g2 = d0 * f, d1 * f, d2 * f
+    else:
+        f = 1.0 / math.sqrt(n0 * n0 + n1 * n1 + n2 * n2)
+        g0, g1, g2 = n0 * f, n1 * f, n2 * f
+    out[0] = g0
+    out[1] = g1
+    if dim == 3:
+        out[2] = g2
 
 
 @numba.njit(cache=True)
