@@ -19,8 +19,12 @@ fluid particle:
                             + 4 beta h^2 sum_e K3_e min(u_n,e, 0)^2 n_e            [m/s2]
     laminar        dv_i/dt   += 4 nu_i [s L u_i + (1 - s) TL u_i]   (s = 1 no-slip) [m/s2]
     energy (gas)   de_i/dt   += (p_i / rho_i^2) drho_wall - u_i . a_AV,wall       [W/kg]
-    reaction       dv_i/dt   += -c_i^2 ln((h + zeta - zeta_min)/h)/h n  if zeta < zeta_min and
-                                approaching (SPHERA; zeta_min = dx/4)             [m/s2]
+    reaction       dv_i/dt   += -c_i^2 ln((h + max(zeta, 0) - zeta_min)/h)/h n_zeta
+                                if zeta < zeta_min and approaching (SPHERA; zeta_min = dx/4) [m/s2]
+                   n_zeta = grad zeta: the unit gradient of the signed distance zeta to the
+                   nearest element (its normal over a face, from the closest point at an
+                   edge); approaching: the drift d_i = x_i - x_i(previous evaluation) has
+                   d_i . n_zeta < 0 (the velocity u_i . n_zeta < 0 when d_i = 0)
 
 with the integrals of :mod:`sphkit.boundaries.sa_integrals` over the union of the elements
 near i: Omega = int W, G = int grad W = -grad_i Omega [1/m], M = int (x - x_i) (x) grad W
@@ -46,6 +50,24 @@ share in S_i and the hydrostatic wall part rho_i g . int_V' (x - x_i) W went uns
 within 4 s (23 % rms); without the clamp, the slight over-completeness of the support at
 a wall (S_i + Omega_i = 1.03 on the first row) pushed the floor pressure up every step
 and the tank oscillated (58 % rms at 8 s).
+
+Why "approaching" is read from the drift and not from u_i: in the symplectic scheme the
+predictor's velocity v* = v^n + dt/2 a^n already carries half of the reaction's kick, so
+a particle stopped by it looks as if it were leaving at the corrector, the reaction is
+off there, and the step v^{n+1} = v^n + dt a(*) keeps the approach velocity (measured,
+flushing-3d, issue 5: id 7813 at zeta = 8e-6 m, v_y = +0.295 m/s; reaction on at the
+predictor (a_y = -1.6e4 m/s2), off at the corrector (v*_y = -0.063 m/s), and the particle
+left through the back wall with v_y = +0.297 m/s). Why along n_zeta and not along G
+(as before): the barrier is a function of zeta, so its force is along grad zeta; and the
+predictor can land a fast particle just behind the wall (zeta* < 0), where the wall's
+elements are back-facing and G has lost their part (measured, the same scene with the
+outlet duct open at the sides, t = 0.164 s: id 7812 at zeta = 4.9e-6 m, v_y = 0.33 m/s,
+zeta* = -2.7e-6 m; G there pointed out of the fluid, so neither the approach test nor
+the direction held). n_zeta is the same on both sides of the wall. The drift between
+consecutive evaluations is dt/2 v^n at both evaluations of a symplectic step (x* - x^n,
+and x^{n+1} - x*_{n} = dt/2 v^{n+1}), dt v^n for Euler and about dt v for ``pec`` (one
+evaluation per step, at the half-step states): its sign is that of the velocity the
+particle moves with over the step, so the switch no longer undoes itself.
 
 The artificial viscosity acts on the normal velocity: its alpha part whether the particle
 approaches or leaves (as in SPHERA), its quadratic beta part (Monaghan 1992), with
@@ -108,7 +130,8 @@ def _wall_term(name, equation):
 
 SAContinuity = _wall_term("wall continuity", "drho_i/dt += -rho_i u_i . G")
 SAPressure = _wall_term("wall pressure", "dv_i/dt += (p_i + pw_i)/rho_i G + M g")
-SAReaction = _wall_term("wall elastic reaction", "dv_i/dt += -c_i^2 ln((h + zeta - dx/4)/h)/h n, zeta < dx/4")
+SAReaction = _wall_term("wall elastic reaction",
+                        "dv_i/dt += -c_i^2 ln((h + max(zeta, 0) - dx/4)/h)/h grad zeta, zeta < dx/4, approaching")
 SAArtificialViscosity = _wall_term("wall artificial viscosity", "dv_i/dt += 2 alpha c_i h TLn u_i")
 SAArtificialViscosityBeta = _wall_term("wall artificial viscosity (quadratic)",
                                        "dv_i/dt += 4 beta h^2 sum_e K3_e min(u_n,e, 0)^2 n_e")
@@ -314,7 +337,7 @@ def _add_beta(i, v, V, N, e, k3, KB, KG):
 
 @numba.njit(cache=True)
 def _integrals_row(i, x, v, A, B, T, N, PN, lo, inv, dims, off, idx, h, kid, R, order,
-                   group, open_edge, tab, V, om, G, M, L, TL, TLn, zeta, uw, KB, KG):
+                   group, open_edge, tab, V, om, G, M, L, TL, TLn, zeta, uw, KB, KG, nz):
     dim = x.shape[1]
     om[i] = 0.0
     L[i] = 0.0
@@ -329,6 +352,9 @@ def _integrals_row(i, x, v, A, B, T, N, PN, lo, inv, dims, off, idx, h, kid, R, 
     elems, zeta[i], nearest = _near_elements(x, i, A, B, T, PN, dim, lo, inv, dims, off, idx, R)
     for a in range(dim):
         uw[i, a] = V[nearest, a] if nearest >= 0 else 0.0
+        nz[i, a] = 0.0
+    if nearest >= 0:
+        wg.distance_gradient(x, i, A, B, T, PN, nearest, nz[i])
     m = elems.shape[0]
     if m == 0:
         return
@@ -386,7 +412,7 @@ def _integrals_row(i, x, v, A, B, T, N, PN, lo, inv, dims, off, idx, h, kid, R, 
 
 @numba.njit(parallel=True, cache=True)
 def _integrals(n, x, v, held, A, B, T, N, PN, lo, inv, dims, off, idx, h, kid, R, order,
-               group, open_edge, tab, V, om, G, M, L, TL, TLn, zeta, uw, KB, KG):
+               group, open_edge, tab, V, om, G, M, L, TL, TLn, zeta, uw, KB, KG, nz):
     """Integrals of every fluid particle; held ones (bed grains, drained particles, whose
     rates are zeroed anyway) and those whose grid cell lists no element get zeros
     (omega = 0: no wall terms; zeta = inf). The grain states are
@@ -405,15 +431,16 @@ def _integrals(n, x, v, held, A, B, T, N, PN, lo, inv, dims, off, idx, h, kid, R
             uw[i, :] = 0.0
             KB[i, :] = 0.0
             KG[i] = 0.0
+            nz[i, :] = 0.0
             continue
         _integrals_row(i, x, v, A, B, T, N, PN, lo, inv, dims, off, idx, h, kid, R, order,
-                       group, open_edge, tab, V, om, G, M, L, TL, TLn, zeta, uw, KB, KG)
+                       group, open_edge, tab, V, om, G, M, L, TL, TLn, zeta, uw, KB, KG, nz)
 
 
 # ---- numba: rates ------------------------------------------------------------------------
 @numba.njit(cache=True)
 def _rates_row(i, v, m, rho, p, c, phase, mu, drho, dv, de, om, G, M, L, TL, TLn, zeta, uw,
-               KB, sw, swp, alpha, beta, gas, g, slip, h, w0, zmin):
+               KB, sw, swp, alpha, beta, gas, g, slip, h, w0):
     if om[i] <= 0.0:            # no wall within the support
         return
     dim = v.shape[1]
@@ -449,27 +476,40 @@ def _rates_row(i, v, m, rho, p, c, phase, mu, drho, dv, de, om, G, M, L, TL, TLn
             visc = 0.0
         dv[i, a] += acc + av + visc
         work_av += av * ua
-    # Elastic reaction (SPHERA, Di Monaco et al. 2011 sec. 3.4): a log barrier within zmin
-    # of the wall, for approaching particles only; along the analytic G (the wall normal).
-    if zeta[i] < zmin and un < 0.0:
-        gg = 0.0
-        for a in range(dim):
-            gg += G[i, a] * G[i, a]
-        if gg > 0.0:
-            k = -c[i] * c[i] * np.log((h + max(zeta[i], 0.0) - zmin) / h) / h / np.sqrt(gg)
-            for a in range(dim):
-                dv[i, a] += k * G[i, a]
     if gas[ph]:
         de[i] += p[i] / (rho_i * rho_i) * dr - work_av
 
 
+@numba.njit(cache=True)
+def _reaction_row(i, v, c, zeta, uw, h, zmin, drift, nz, dv):
+    """Elastic reaction (SPHERA, Di Monaco et al. 2011 sec. 3.4): a log barrier within
+    zmin of the nearest element, for approaching particles only, along n_zeta = grad zeta.
+    Approaching: the drift since the previous evaluation points at the wall (module
+    docstring: the predictor's velocity would switch the reaction off at the corrector).
+    Also behind the wall (zeta < 0, where Omega may be 0): the barrier's full height."""
+    dim = v.shape[1]
+    dn = 0.0
+    vn = 0.0
+    for a in range(dim):
+        dn += drift[i, a] * nz[i, a]
+        vn += (v[i, a] - uw[i, a]) * nz[i, a]
+    if dn == 0.0:               # no drift recorded (first evaluation): the velocity's sign
+        dn = vn
+    if dn < 0.0:
+        k = -c[i] * c[i] * np.log((h + max(zeta[i], 0.0) - zmin) / h) / h
+        for a in range(dim):
+            dv[i, a] += k * nz[i, a]
+
+
 @numba.njit(parallel=True, cache=True)
 def _rates(n, v, m, rho, p, c, phase, mu, drho, dv, de, om, G, M, L, TL, TLn, zeta, uw,
-           KB, sw, swp, alpha, beta, gas, g, slip, h, w0, zmin):
+           KB, sw, swp, alpha, beta, gas, g, slip, h, w0, zmin, drift, nz):
     for i in prange(n):
         if om[i] > 0.0:         # a wall within the support (the call itself costs per array)
             _rates_row(i, v, m, rho, p, c, phase, mu, drho, dv, de, om, G, M, L, TL, TLn, zeta,
-                       uw, KB, sw, swp, alpha, beta, gas, g, slip, h, w0, zmin)
+                       uw, KB, sw, swp, alpha, beta, gas, g, slip, h, w0)
+        if zeta[i] < zmin:      # within the reaction range, or behind the wall
+            _reaction_row(i, v, c, zeta, uw, h, zmin, drift, nz, dv)
 
 
 # ---- the model -------------------------------------------------------------------------
@@ -580,6 +620,7 @@ class SemiAnalyticRuntime:
         self.uw = np.zeros((n, d))         # velocity of the nearest element [m/s]
         self.KB = np.zeros((n, d))         # sum_e K3_e min(u_n,e, 0)^2 n_e [1/(m s2)]
         self.KG = np.zeros(n)              # sum_e K3_e |min(u_n,e, 0)| [1/(m2 s)]
+        self.nz = np.zeros((n, d))         # grad zeta: unit, into the fluid [-]
         phases = s.phases
         self.alpha = np.array([p.alpha for p in phases], dtype=np.float64)
         self.beta = np.array([p.beta for p in phases], dtype=np.float64)
@@ -593,21 +634,36 @@ class SemiAnalyticRuntime:
         self.zmin = 0.25 * s.dx
         self.w0 = float(sim.plan.kernel.W(np.zeros(1), s.h, d)[0])
         self._none_held = np.zeros(n, dtype=np.bool_)
+        # positions at the previous evaluation and the drift since then [m] (the reaction's
+        # approach test, module docstring); no drift before the first evaluation
+        self._x_prev = None
+        self.drift = np.zeros((n, d))
+
+    def _record_drift(self, x):
+        if self._x_prev is None:
+            self.drift[:] = 0.0
+        else:
+            np.subtract(x, self._x_prev, out=self.drift)
+            if self.sim.box is not None:        # a particle that crossed a seam moved little
+                self.drift[:] = self.sim.box.min_image(self.drift)
+        self._x_prev = x.copy()
 
     def run(self, action, F, R):
         if action == "integrals":
+            self._record_drift(F.x[: self.n])
             held, _ = self.sim.held_masks()
             if held is None:
                 held = self._none_held
             _integrals(self.n, F.x, F.v, held, *self._geo, self.h, self.kid, self.R, self.model.order,
                        self.geometry.group, self.geometry.open_edge, self.table,
                        np.ascontiguousarray(self.geometry.V), self.omega, self.G, self.M, self.L,
-                       self.TL, self.TLn, self.zeta, self.uw, self.KB, self.KG)
+                       self.TL, self.TLn, self.zeta, self.uw, self.KB, self.KG, self.nz)
         elif action == "rates":
             de = R.de if len(R.de) else np.zeros(1)
             _rates(self.n, F.v, F.m, F.rho, F.p, F.c, F.phase, F.mu, R.drho, R.dv, de, self.omega,
                    self.G, self.M, self.L, self.TL, self.TLn, self.zeta, self.uw, self.KB, R.sw,
-                   R.swp, self.alpha, self.beta, self.gas, self.g, self.slip, self.h, self.w0, self.zmin)
+                   R.swp, self.alpha, self.beta, self.gas, self.g, self.slip, self.h, self.w0,
+                   self.zmin, self.drift, self.nz)
         else:
             raise KeyError(f"unknown wall action {action!r}")
 
