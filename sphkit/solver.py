@@ -302,6 +302,8 @@ class Simulation:
         if self.integrator.reuses_rates and self.rates_current:
             for k in CARRIED_RATES:
                 arrays[f"rate_{k}"] = getattr(self.R, k).copy()
+        if self.wall is not None and hasattr(self.wall, "state"):
+            arrays.update(self.wall.state())
         return arrays, {"t": self.t, "step": self.step_count, "dt_prev": self.dt_prev,
                         "dt_first": self._dt_first}
 
@@ -319,6 +321,8 @@ class Simulation:
             self.outlets.volume[:] = arrays["outlet_volume"]
             self.F.m[: self.n_fluid][self.outlets.drained] = 0.0
             self.outlets.drain(self.F, float(clock["t"]))
+        if self.wall is not None and hasattr(self.wall, "load_state"):
+            self.wall.load_state(arrays)
         self.rates_current = False
         if self.integrator.reuses_rates and all(f"rate_{k}" in arrays for k in CARRIED_RATES):
             for k in CARRIED_RATES:

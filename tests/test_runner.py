@@ -456,3 +456,22 @@ def test_check_on_fresh_simulation_flags_nan():
     sim.F.rho[3] = math.nan
     with pytest.raises(SimulationError, match="non-finite rho"):
         sim.check()
+
+
+def test_checkpoint_holds_the_semi_analytic_wall_state():
+    """The wall model's own state (the positions of the previous evaluation, from which the
+    elastic reaction reads whether a particle approaches) goes into the checkpoint, so a
+    resumed run starts from the same drift as the uninterrupted one."""
+    scene = load_scene("dam-break-2d", ["numerics.dx=0.1", "walls.model=semi-analytic"])
+    a = Simulation(scene)
+    for _ in range(30):
+        a.step()
+    arrays, clock = a.state()
+    b = Simulation(scene)
+    b.load_state(arrays, clock)
+    np.testing.assert_array_equal(b.wall._x_prev, a.wall._x_prev)
+    for _ in range(20):
+        a.step()
+        b.step()
+    for name in ("x", "v", "rho"):
+        np.testing.assert_array_equal(getattr(b.F, name), getattr(a.F, name), err_msg=name)

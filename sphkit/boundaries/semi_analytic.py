@@ -648,6 +648,14 @@ class SemiAnalyticRuntime:
                 self.drift[:] = self.sim.box.min_image(self.drift)
         self._x_prev = x.copy()
 
+    def state(self) -> dict:
+        """What a checkpoint must hold so that a resumed run repeats an uninterrupted one:
+        the positions of the previous evaluation (the reaction's drift)."""
+        return {} if self._x_prev is None else {"wall_x_prev": self._x_prev.copy()}
+
+    def load_state(self, arrays: dict):
+        self._x_prev = arrays["wall_x_prev"].copy() if "wall_x_prev" in arrays else None
+
     def run(self, action, F, R):
         if action == "integrals":
             self._record_drift(F.x[: self.n])
