@@ -1,10 +1,12 @@
-"""Numba loops of the time step (public API: :mod:`sphkit.integrators`, :class:`sphkit.solver.Simulation`).
+"""Numba loops of the time step (public API: :mod:`sphkit.integrators`,
+:class:`sphkit.solver.Simulation`).
 
 Per-step work outside the rate evaluation: the integrators' stage updates, the
 time-step maxima and the checks of the state after the step. Each is one pass over the
 moving rows ``[0, n)`` instead of a dozen NumPy temporaries (on 5000 particles a NumPy
-array operation costs about as much as its arithmetic, so the per-step bookkeeping took
-a third of a dam-break step). Serial: these passes are memory bound and short.
+array operation costs about as much as its arithmetic: in a profiled dam-break run at
+dx = 0.02 m the per-step bookkeeping took about a quarter of the time). Serial: these
+passes are memory bound and short.
 
 Optional fields come as empty arrays: ``e``/``de`` (no energy equation) and ``xsph`` (no
 velocity smoothing) of length 0 are skipped; a ``skip`` mask of length 0 skips nothing.
