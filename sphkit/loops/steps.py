@@ -61,18 +61,22 @@ def stage(n, dt, x, v, rho, e, dv, drho, de, xsph, x0, v0, rho0, e0, kind):
                 e[i] += dt * de[i]
 
 
+@njit(cache=True, inline="always")
+def _norm2(a, i):
+    s = 0.0
+    for d in range(a.shape[1]):
+        s += a[i, d] * a[i, d]
+    return s
+
+
 @njit(cache=True)
 def max_signal(n, c, v, skip):
     """max over rows [0, n) not skipped of c_i + |v_i| [m/s] (0.0 if none)."""
     best = 0.0
     masked = len(skip) > 0
     for i in range(n):
-        if masked and skip[i]:
-            continue
-        s = 0.0
-        for d in range(v.shape[1]):
-            s += v[i, d] * v[i, d]
-        best = max(best, c[i] + np.sqrt(s))
+        if not (masked and skip[i]):
+            best = max(best, c[i] + np.sqrt(_norm2(v, i)))
     return best
 
 
@@ -82,12 +86,8 @@ def max_accel2(n, dv, skip):
     best = 0.0
     masked = len(skip) > 0
     for i in range(n):
-        if masked and skip[i]:
-            continue
-        s = 0.0
-        for d in range(dv.shape[1]):
-            s += dv[i, d] * dv[i, d]
-        best = max(best, s)
+        if not (masked and skip[i]):
+            best = max(best, _norm2(dv, i))
     return best
 
 
