@@ -44,21 +44,21 @@ def stage(n, dt, x, v, rho, e, dv, drho, de, xsph, x0, v0, rho0, e0, kind):
             else:
                 v[i, d] += dt * dv[i, d]
                 x[i, d] += dt * (v[i, d] + s)
-        if kind == 0:
-            rho0[i] = rho[i]
-            rho[i] += 0.5 * dt * drho[i]
-        elif kind == 1:
-            rho[i] = rho0[i] + dt * drho[i]
-        else:
-            rho[i] += dt * drho[i]
+        _scalar_stage(i, dt, rho, rho0, drho, kind)
         if has_e:
-            if kind == 0:
-                e0[i] = e[i]
-                e[i] += 0.5 * dt * de[i]
-            elif kind == 1:
-                e[i] = e0[i] + dt * de[i]
-            else:
-                e[i] += dt * de[i]
+            _scalar_stage(i, dt, e, e0, de, kind)
+
+
+@njit(cache=True, inline="always")
+def _scalar_stage(i, dt, a, a0, da, kind):
+    """The stage update of one scalar field (rho, e) at row i, as in :func:`stage`."""
+    if kind == 0:
+        a0[i] = a[i]
+        a[i] += 0.5 * dt * da[i]
+    elif kind == 1:
+        a[i] = a0[i] + dt * da[i]
+    else:
+        a[i] += dt * da[i]
 
 
 @njit(cache=True, inline="always")
