@@ -9,7 +9,8 @@ the fluid particles that move (see :func:`time_step_limits`):
 
     dt_cfl   = C h / max(c_i + |v_i|)
     dt_force = 0.25 sqrt(h / max |a_i|)
-    dt_visc  = 0.125 h^2 / max(mu_i / rho_i)    x k/2
+    dt_visc  = 0.125 h^2 / max(mu_i / rho_i)    x k/2   (mu_i of the explicit part only:
+               sphkit.implicit)
     dt_wall  = 1 / max gamma_i                   x k/2   (semi-analytic walls: gamma_i is
                the rate at which the wall's artificial viscosity damps the normal velocity,
                so that one step cannot reverse it; see SemiAnalyticRuntime)
@@ -48,16 +49,14 @@ def time_step_limits(sim) -> dict[str, float]:
     if a > 0:
         limits["force"] = 0.25 * np.sqrt(h / a)
     if len(F.mu):
-        nu = F.mu[:n] / F.rho[:n]
-        nu = float(np.max(nu[~imposed] if held is not None else nu, initial=0.0))
+        implicit = getattr(sim, "implicit", None)
+        mu = F.mu if implicit is None else implicit.explicit_mu
+        nu = steps.max_ratio(n, mu, F.rho, imposed)
         if nu > 0:
             limits["viscous"] = 0.125 * h * h / nu * sim.integrator.diffusion_range / 2.0
-    damping = getattr(sim.wall, "damping_rate", None)
+    damping = getattr(sim.wall, "max_damping_rate", None)
     if damping is not None:
-        gam = damping(F)
-        if held is not None:
-            gam = gam[~imposed]
-        gmax = float(np.max(gam, initial=0.0))
+        gmax = damping(F, imposed)
         if gmax > 0:
             limits["wall-av"] = sim.integrator.diffusion_range / 2.0 / gmax
     return limits
@@ -74,10 +73,32 @@ def _start_state(sim):
     return buf
 
 
+# Stage kinds of steps.stage: (time over which the stage advances v, share of the new
+# velocity in the stage's position update [times dt]) -- for the implicit viscous update.
+_IMPLICIT = {0: (0.5, 0.0), 1: (1.0, 0.5), 2: (1.0, 1.0)}
+
+
 def _stage(sim, dt, kind):
     F, R = sim.F, sim.R
     steps.stage(sim.n_fluid, dt, F.x, F.v, F.rho, F.e, R.dv, R.drho, R.de, R.xsph,
                 *_start_state(sim), kind)
+    implicit = getattr(sim, "implicit", None)
+    if implicit is not None:          # backward Euler viscosity of very viscous phases
+        tau, share = _IMPLICIT[kind]
+        implicit.solve(tau * dt, share * dt)
+
+
+def _hold_start(sim):
+    """Particles held at the mid-step evaluation (a grain that joined the bed, a drained
+    particle) are at rest over the whole step: their start velocity becomes the held one
+    (zero), so the full step leaves them at their start positions. Without this a grain
+    deposited at the mid-step evaluation kept its start velocity through the full step,
+    and with ``pec`` (no evaluation at the step start to zero it) for ever: a hidden grain
+    crossed the bed at 0.4 m/s and left through the left wall of flushing-2d (measured)."""
+    held, _ = sim.held_masks() if hasattr(sim, "held_masks") else (None, None)
+    if held is not None:
+        v0 = _start_state(sim)[1]
+        v0[held] = sim.F.v[: sim.n_fluid][held]
 
 
 def _clip(sim, dt_max: float) -> float:
@@ -134,6 +155,7 @@ class Symplectic:
         _stage(sim, dt, 0)
         sim.wrap_positions()
         sim.evaluate()
+        _hold_start(sim)
         _stage(sim, dt, 1)
         sim.wrap_positions()
         return dt

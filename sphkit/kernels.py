@@ -374,3 +374,25 @@ def _wendland_c2_1d_df(q):
         t2 = t * t
         return -3.0 * q * t2
     return 0.0
+
+
+# Kernel derivative by integer id, for numba code outside the generated loops (which
+# take the bodies themselves): see :func:`derivative_id`.
+_DF_IDS = {("cubic", False): 0, ("quintic", False): 1, ("wendland-c2", False): 2, ("wendland-c2", True): 3}
+
+
+def derivative_id(kernel: Kernel, dim: int) -> int:
+    """The id of ``kernel.bodies(dim)[1]`` for :func:`df_by_id`."""
+    return _DF_IDS[(kernel.name, _check_dim(dim) == 1 and kernel.name == "wendland-c2")]
+
+
+@numba.njit(cache=True)
+def df_by_id(kid, q):
+    """f'(q) of the kernel body with id kid (:func:`derivative_id`)."""
+    if kid == 0:
+        return _cubic_df(q)
+    if kid == 1:
+        return _quintic_df(q)
+    if kid == 2:
+        return _wendland_c2_df(q)
+    return _wendland_c2_1d_df(q)

@@ -41,6 +41,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .erosion.interface import DRAINED
+from .loops import steps
 from .stages import OutletStage
 from .terms.base import Term
 
@@ -52,7 +53,7 @@ def inside_outlets(scene, x: np.ndarray) -> np.ndarray:
     opening of the walls, so the wall checks leave them alone)."""
     mask = np.zeros(len(x), dtype=np.bool_)
     for o in scene.outlets:
-        mask |= np.all((x >= np.asarray(o.lower)) & (x <= np.asarray(o.upper)), axis=1)
+        steps.inside_box(x, np.asarray(o.lower, dtype=np.float64), np.asarray(o.upper, dtype=np.float64), mask)
     return mask
 
 
@@ -121,7 +122,8 @@ class OutletRuntime:
             movable &= ~self.sim.sediment.bed_mask()
         self.in_buffer[:] = False
         for k, outlet in enumerate(self.outlets):
-            inside = np.all((x >= self.lower[k]) & (x <= self.upper[k]), axis=1) & movable
+            inside = steps.inside_box(x, self.lower[k], self.upper[k], np.zeros(self.n, dtype=np.bool_))
+            inside &= movable
             buf = np.zeros_like(inside)
             if outlet.discharge is not None:
                 buf = inside & (self._past_opening(x, k) <= outlet.buffer)

@@ -26,6 +26,7 @@ from .boundaries import make_boundary
 from .erosion.bed import sediment_bed
 from .outlets import outlet_stages
 from .fields import ALWAYS
+from .implicit import ImplicitViscosity, implicit_phases
 from .kernels import kernel_from_name
 from .periodic import PeriodicBox
 from .scene import Scene
@@ -44,6 +45,7 @@ class Plan:
     n_fluid_phases: int
     boundary: object | None
     sediment: object | None = None    # a SedimentBed (sphkit.erosion.bed) or None
+    implicit: object | None = None    # an ImplicitViscosity (sphkit.implicit) or None
     stages: list = field(default_factory=list)
     fields: set[str] = field(default_factory=set)
     notes: list[str] = field(default_factory=list)    # choices the assembler made for the user
@@ -108,6 +110,7 @@ class Plan:
             "boundary": getattr(self.boundary, "name", None),
             **({"periodic": list(s.periodic)} if self.box else {}),
             "phases": self.phase_names, "stages": stages, "fields": sorted(self.fields),
+            **({"updates": [_term_dict(self.implicit)]} if self.implicit is not None else {}),
             "notes": list(self.notes),
         }
 
@@ -140,6 +143,9 @@ class Plan:
                 for it in stage.items:
                     desc = f": {it.op.describe()}" if hasattr(it.op, "describe") else ""
                     L.append(f"     [{self._phases(it.phases)}] {it.op.name}{desc}")
+        if self.implicit is not None:
+            L.append("  After each velocity update of the integrator:")
+            L.append(f"     - {self.implicit.name}: {self.implicit.describe()}")
         L.append(f"  Fields allocated: {', '.join(sorted(self.fields))}.")
         L += [f"  Note: {n}" for n in self.notes]
         return "\n".join(L)
@@ -166,10 +172,11 @@ def _pair_terms(a, b, h, wall: bool):
     if alpha > 0 or beta > 0:
         terms.append(ArtificialViscosity(alpha=alpha, beta=beta, h=h))
     if wall:
-        if a.viscosity > 0:
+        if a.viscosity > 0 and a.viscous_update != "implicit":
             terms.append(LaminarViscosityWall(h=h))
     else:
-        if a.viscosity > 0 and b.viscosity > 0:
+        implicit = a.viscous_update == b.viscous_update == "implicit"   # sphkit.implicit
+        if a.viscosity > 0 and b.viscosity > 0 and not implicit:
             terms.append(LaminarViscosity(h=h))
     if a.kind == "gas":
         terms.append(EnergyEquation(alpha=alpha, beta=beta, h=h))
@@ -190,6 +197,9 @@ def assemble(scene: Scene) -> Plan:
         names.append("walls")
     plan = Plan(scene=scene, kernel=kernel, phase_names=names, n_fluid_phases=nfp, boundary=boundary)
     plan.sediment = sediment_bed(scene, h)
+    implicit = implicit_phases(scene)
+    if implicit:
+        plan.implicit = ImplicitViscosity(phases=tuple(names[k] for k in implicit), h=h)
     fluid = tuple(range(nfp))
     everyone = tuple(range(len(names)))
 

@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .fields import allocate
+from .implicit import ImplicitViscosityRuntime, implicit_phases
 from .integrators import CARRIED_RATES, INTEGRATORS, time_step_limits
 from .loops import fused, steps
 from .neighbours import AllPairs, CellList
@@ -93,6 +94,8 @@ class Simulation:
         self._dt_first = 0.0
         self.sediment = self.plan.sediment.bind(self) if self.plan.sediment is not None else None
         self.outlets = OutletRuntime(self) if scene.outlets else None
+        self.implicit = (ImplicitViscosityRuntime(self, implicit_phases(scene))
+                         if self.plan.implicit is not None else None)
         self.save_good()
 
     # ---- set-up --------------------------------------------------------------------
@@ -253,7 +256,8 @@ class Simulation:
                 f"fastest particle id {i} at x = {F.x[i].tolist()} with |v| = {speed[i]:.3g} m/s, "
                 f"rho = {F.rho[i]:.4g}")
         if self.wall is not None:
-            out = self.wall.penetrations(F.x[:n], self.scene.dx)
+            test = getattr(self.wall, "crossings", self.wall.penetrations)
+            out = test(F.x[:n], self.scene.dx)
             if self.outlets is not None:     # past an opening: not through a wall
                 out = out[~(self.outlets.drained[out] | inside_outlets(self.scene, F.x[out]))]
             what = "went through a wall"

@@ -382,3 +382,30 @@ def test_couette_between_semi_analytic_plates():
 
     r = pc.run("couette", 10, walls="semi-analytic")
     assert r["linf"] < 0.05
+
+
+@settings(max_examples=60, deadline=None)
+@given(i=st.integers(0, 10_000), offset=st.floats(-0.3, 0.3), axis=st.integers(0, 1))
+def test_the_check_after_a_step_finds_every_particle_behind_a_wall(i, offset, axis):
+    """Simulation.check tests only the particles that could have reached a wall since the
+    last integrals (SemiAnalyticRuntime.crossings); it must find what the test of every
+    particle finds, for a particle moved anywhere near or through a wall."""
+    sim = _stepped_tank()
+    x = sim.F.x[: sim.n_fluid].copy()
+    i %= sim.n_fluid
+    lo, up = sim.scene.walls.lower[axis], sim.scene.walls.upper[axis]
+    x[i, axis] = (lo if offset < 0 else up) + offset if abs(offset) < 0.15 else x[i, axis] + offset
+    want = sim.wall.penetrations(x, sim.scene.dx)
+    np.testing.assert_array_equal(sim.wall.crossings(x, sim.scene.dx), want)
+
+
+_TANK = []
+
+
+def _stepped_tank():
+    if not _TANK:
+        sim = Simulation(load_scene("hydrostatic-2d", ["walls.model=semi-analytic", "numerics.dx=0.05"]))
+        for _ in range(3):
+            sim.step()
+        _TANK.append(sim)
+    return _TANK[0]

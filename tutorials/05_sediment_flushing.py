@@ -155,6 +155,16 @@ print(f"p = {p_bottom:.0f} Pa (water alone: {1000 * 9.80665 * 0.64:.0f} Pa)")
 # At the start the buffer holds water above the bed level and bed grains below it (the
 # bed runs on into the outlet channel): an empty buffer would leave the bed face at the
 # opening standing against a void.
+#
+# An eroded grain is a fluid of 750 Pa s: with an explicit viscous term it would limit the
+# step to 0.125 h^2 rho / mu (4.6e-5 s at dx = 0.01 m, against ~1e-4 s from the sound
+# speed). `viscous_update = "implicit"` takes the viscosity among sediment particles and
+# against the walls out of the rates and applies it after each velocity update as a
+# backward Euler step (`sphkit.implicit`: a small symmetric system over the moving
+# grains, solved by conjugate gradients). Backward Euler damps a stiff mode in one step
+# instead of amplifying it, so the sound speed sets the step again. The water-sediment
+# pairs stay explicit (their harmonic-mean viscosity is below twice the water's).
+# With that, `pec` (one rate evaluation per step) is the cheapest stable scheme here.
 
 # %%
 def flushing_scene(dx=DX, t_end=T_END):
@@ -168,6 +178,7 @@ def flushing_scene(dx=DX, t_end=T_END):
     sediment = {"kind": "sediment",
                 "eos": {"law": "linear", "rho0": 1750.0, "eps": 1.75e6},
                 "viscosity": 750.0,                                  # eroded state [Pa s]
+                "viscous_update": "implicit",                        # see below
                 "artificial_viscosity": {"alpha": 0.2, "beta": 0.0}, "pressure_smoothing": 0.2,
                 "regions": [{"shape": "box", "lower": [0.0, 0.0], "upper": [0.41, 0.165]},
                             {"shape": "box", "lower": [0.41, 0.10], "upper": [0.41 + buffer, 0.165]}],
@@ -177,7 +188,7 @@ def flushing_scene(dx=DX, t_end=T_END):
         "name": "flushing-tutorial", "dimension": 2,
         "domain": {"lower": [-0.1, -0.1], "upper": [0.8, 1.1]},
         "numerics": {"dx": dx, "h_over_dx": 1.25, "kernel": "wendland-c2",
-                     "integrator": "symplectic", "cfl": 0.25, "t_end": t_end},
+                     "integrator": "pec", "cfl": 0.25, "t_end": t_end},
         "gravity": {"g": [0.0, -9.81]},
         "output": {"dt": t_end / 4},
         "phases": {"water": water, "sediment": sediment},
@@ -206,8 +217,8 @@ print(plan)
 # %%
 out = OUT / "flushing"
 summary = run_scene(scene, out, overwrite=True)
-# Once grains are eroded, their viscosity limits the step: 0.125 h^2 rho / mu
-# (4.6e-5 s at dx = 0.01 m, against 1e-4 s from the sound speed).
+# With the implicit viscous update the sound speed limits the step, also once grains are
+# eroded.
 print(f"{summary.steps} steps to t = {summary.t:.3g} s in {summary.wall_seconds:.1f} s; "
       f"dt limited mostly by {summary.dt_limit}")
 

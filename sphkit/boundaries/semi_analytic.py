@@ -77,7 +77,7 @@ contact at high speed: in explosion-crown-2d with gamma_W = 1.4 (dx = 0.01) wate
 the wall at 920 m/s and went through it at 0.082 ms, the time step (CFL 0.25, 0.1, 0.05)
 and the reaction range (dx/4 or the compressed spacing) making no difference; with it the
 same run ends at 0.2 ms with no particle nearer the wall than 0.3 dx (measured, issue 4).
-Its time step limit is :meth:`SemiAnalyticRuntime.damping_rate`. Walls may slide in their
+Its time step limit is :meth:`SemiAnalyticRuntime.max_damping_rate`. Walls may slide in their
 own plane (2D tank-box sides): every velocity above is then relative to the nearest
 element's velocity u_w.
 
@@ -94,6 +94,7 @@ import numpy as np
 from numba import prange
 
 from ..outlets import inside_outlets
+from ..periodic import min_image
 from ..stages import WallStage
 from ..terms.smoothing import PressureSmoothingSumHydrostatic, PressureSmoothingWalls
 from ..terms.base import Term
@@ -440,7 +441,7 @@ def _integrals(n, x, v, held, A, B, T, N, PN, lo, inv, dims, off, idx, h, kid, R
 # ---- numba: rates ------------------------------------------------------------------------
 @numba.njit(cache=True)
 def _rates_row(i, v, m, rho, p, c, phase, mu, drho, dv, de, om, G, M, L, TL, TLn, zeta, uw,
-               KB, sw, swp, alpha, beta, gas, g, slip, h, w0):
+               KB, sw, swp, alpha, beta, gas, explicit, g, slip, h, w0):
     if om[i] <= 0.0:            # no wall within the support
         return
     dim = v.shape[1]
@@ -457,7 +458,7 @@ def _rates_row(i, v, m, rho, p, c, phase, mu, drho, dv, de, om, G, M, L, TL, TLn
     pw = (swp[i] + vw0 * p[i]) / (sw[i] + vw0)
     k_av = 2.0 * alpha[ph] * c[i] * h
     k_beta = 4.0 * beta[ph] * h * h
-    nu = mu[i] / rho_i if mu.shape[0] > 0 else 0.0
+    nu = mu[i] / rho_i * explicit[ph] if mu.shape[0] > 0 else 0.0
     work_av = 0.0
     for a in range(dim):
         ua = u0 if a == 0 else (u1 if a == 1 else u2)
@@ -503,13 +504,49 @@ def _reaction_row(i, v, c, zeta, uw, h, zmin, drift, nz, dv):
 
 @numba.njit(parallel=True, cache=True)
 def _rates(n, v, m, rho, p, c, phase, mu, drho, dv, de, om, G, M, L, TL, TLn, zeta, uw,
-           KB, sw, swp, alpha, beta, gas, g, slip, h, w0, zmin, drift, nz):
+           KB, sw, swp, alpha, beta, gas, explicit, g, slip, h, w0, zmin, drift, nz):
     for i in prange(n):
         if om[i] > 0.0:         # a wall within the support (the call itself costs per array)
             _rates_row(i, v, m, rho, p, c, phase, mu, drho, dv, de, om, G, M, L, TL, TLn, zeta,
-                       uw, KB, sw, swp, alpha, beta, gas, g, slip, h, w0)
+                       uw, KB, sw, swp, alpha, beta, gas, explicit, g, slip, h, w0)
         if zeta[i] < zmin:      # within the reaction range, or behind the wall
             _reaction_row(i, v, c, zeta, uw, h, zmin, drift, nz, dv)
+
+
+@numba.njit(cache=True)
+def _crossing_candidates(x, x_prev, zeta, held, margin, R, period):
+    """Rows that may have reached a wall element since x_prev (SemiAnalyticRuntime.crossings):
+    min(|zeta|, R) <= drift + margin (zeta = inf: no element within R), zeta < 0, or held
+    (no zeta) and moved."""
+    out = np.empty(x.shape[0], dtype=np.int64)
+    k = 0
+    for i in range(x.shape[0]):
+        d2 = 0.0
+        for a in range(x.shape[1]):
+            t = min_image(x[i, a] - x_prev[i, a], period[a])
+            d2 += t * t
+        drift = np.sqrt(d2)
+        if min(abs(zeta[i]), R) <= drift + margin or zeta[i] < 0.0 or (held[i] and drift > 0.0):
+            out[k] = i
+            k += 1
+    return out[:k]
+
+
+@numba.njit(cache=True)
+def _max_damping(n, alpha, beta, phase, c, TLn, KG, h, skip):
+    """max over rows not skipped of 2 alpha c h |tr TLn| + 8 beta h^2 KG (max_damping_rate)."""
+    best = 0.0
+    masked = len(skip) > 0
+    dim = TLn.shape[1]
+    for i in range(n):
+        if masked and skip[i]:
+            continue
+        tr = 0.0
+        for a in range(dim):
+            tr -= TLn[i, a, a]
+        ph = phase[i]
+        best = max(best, 2.0 * alpha[ph] * c[i] * h * tr + 8.0 * beta[ph] * (h * h) * KG[i])
+    return best
 
 
 # ---- the model -------------------------------------------------------------------------
@@ -625,6 +662,8 @@ class SemiAnalyticRuntime:
         self.alpha = np.array([p.alpha for p in phases], dtype=np.float64)
         self.beta = np.array([p.beta for p in phases], dtype=np.float64)
         self.gas = np.array([p.kind == "gas" for p in phases], dtype=np.bool_)
+        # 1: the phase's wall viscosity is a rate; 0: it is in the implicit update (viscous_blocks)
+        self.explicit = np.array([p.viscous_update != "implicit" for p in phases], dtype=np.float64)
         self.g = np.asarray(s.gravity, dtype=np.float64)
         self.slip = 1.0 if model.slip == "no-slip" else 0.0
         self.h = s.h
@@ -634,6 +673,8 @@ class SemiAnalyticRuntime:
         self.zmin = 0.25 * s.dx
         self.w0 = float(sim.plan.kernel.W(np.zeros(1), s.h, d)[0])
         self._none_held = np.zeros(n, dtype=np.bool_)
+        self._held = self._none_held             # held at the last integrals (no zeta)
+        self._period = (np.zeros(d) if sim.box is None else np.asarray(sim.box.period, dtype=np.float64))
         # positions at the previous evaluation and the drift since then [m] (the reaction's
         # approach test, module docstring); no drift before the first evaluation
         self._x_prev = None
@@ -662,6 +703,7 @@ class SemiAnalyticRuntime:
             held, _ = self.sim.held_masks()
             if held is None:
                 held = self._none_held
+            self._held = held
             _integrals(self.n, F.x, F.v, held, *self._geo, self.h, self.kid, self.R, self.model.order,
                        self.geometry.group, self.geometry.open_edge, self.table,
                        np.ascontiguousarray(self.geometry.V), self.omega, self.G, self.M, self.L,
@@ -670,26 +712,51 @@ class SemiAnalyticRuntime:
             de = R.de if len(R.de) else np.zeros(1)
             _rates(self.n, F.v, F.m, F.rho, F.p, F.c, F.phase, F.mu, R.drho, R.dv, de, self.omega,
                    self.G, self.M, self.L, self.TL, self.TLn, self.zeta, self.uw, self.KB, R.sw,
-                   R.swp, self.alpha, self.beta, self.gas, self.g, self.slip, self.h, self.w0,
+                   R.swp, self.alpha, self.beta, self.gas, self.explicit, self.g, self.slip, self.h, self.w0,
                    self.zmin, self.drift, self.nz)
         else:
             raise KeyError(f"unknown wall action {action!r}")
 
-    def damping_rate(self, F):
-        """Rate gamma_i [1/s] at which the wall's artificial viscosity damps the normal
-        velocity: the derivative of its acceleration with respect to u_n,
+    def viscous_blocks(self, rows, F):
+        """The wall's laminar term of the given rows as dv_i/dt = -B_i (v_i - u_w,i) for the
+        implicit update (sphkit.implicit): B_i = -4 nu_i (s L_i I + (1 - s) TL_i), s = 1
+        for no-slip [1/s] (positive semi-definite: L_i and TL_i are <= 0), and u_w,i."""
+        nu = F.mu[rows] / F.rho[rows]
+        eye = np.eye(self.dim)
+        B = -4.0 * nu[:, None, None] * (self.slip * self.L[rows, None, None] * eye
+                                         + (1.0 - self.slip) * self.TL[rows])
+        far = self.omega[rows] <= 0.0            # no wall within the support
+        B[far] = 0.0
+        return B, self.uw[rows]
+
+    def max_damping_rate(self, F, skip):
+        """Largest rate gamma_i [1/s] over the rows not skipped at which the wall's
+        artificial viscosity damps the normal velocity: the derivative of its
+        acceleration with respect to u_n,
 
             gamma_i = 2 alpha c_i h |tr TLn_i| + 8 beta h^2 sum_e K3_e |min(u_n,e, 0)|,
 
         so that a step with gamma dt <= 1 cannot reverse u_n (see time_step_limits). In
         explosion-crown-2d at dx = 0.005 the CFL step came to gamma dt = 0.96 (gamma_W = 1.4)
         and 0.77 (gamma_W = 7) at most, so this limit did not bind there (measured)."""
-        n = self.n
-        ph = F.phase[:n]
-        tln = -np.trace(self.TLn, axis1=1, axis2=2)
-        return 2.0 * self.alpha[ph] * F.c[:n] * self.h * tln + 8.0 * self.beta[ph] * self.h ** 2 * self.KG
+        return _max_damping(self.n, self.alpha, self.beta, F.phase, F.c, self.TLn, self.KG,
+                            self.h, skip)
 
     def penetrations(self, x, dx):
         """Fluid particles on the solid side of the wall (pseudo-normal signed distance < 0)."""
         d = wg.signed_distance(self.geometry, self.grid, x)
         return np.flatnonzero(d < 0.0)
+
+    def crossings(self, x, dx):
+        """:meth:`penetrations` of the current positions x of the fluid rows, tested only
+        where a crossing is possible since the last wall integrals: a particle whose
+        nearest element was |zeta| away there (zeta = inf: none within R) and which has
+        moved less than |zeta| since cannot have reached any element. Tested: particles
+        with min(|zeta|, R) <= drift + dx/4 or zeta < 0, and particles held at the
+        integrals (no zeta) that have moved. The exact test of all particles took 21 % of a
+        flushing-3d step (measured with py-spy)."""
+        if self._x_prev is None or len(x) != len(self._x_prev):
+            return self.penetrations(x, dx)
+        idx = _crossing_candidates(x, self._x_prev, self.zeta, self._held, 0.25 * dx, self.R,
+                                   self._period)
+        return idx[self.penetrations(x[idx], dx)]

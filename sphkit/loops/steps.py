@@ -16,7 +16,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-__all__ = ["stage", "max_signal", "max_accel2", "first_non_finite", "outside_box"]
+__all__ = ["stage", "max_signal", "max_accel2", "max_ratio", "first_non_finite", "inside_box",
+           "outside_box"]
 
 
 @njit(cache=True)
@@ -28,37 +29,49 @@ def stage(n, dt, x, v, rho, e, dv, drho, de, xsph, x0, v0, rho0, e0, kind):
         kind 1, full step from the saved start state:
             v = v0 + dt dv,  x = x0 + dt ((v0 + v)/2 + xsph),  rho = rho0 + dt drho, ...
         kind 2, semi-implicit Euler: v += dt dv,  x += dt (v + xsph),  rho += dt drho, ...
+    One loop per kind and field: with the kind tested inside a single loop over the rows
+    this ran 6x slower (measured on 10^4 rows).
     """
     dim = x.shape[1]
-    has_x, has_e = len(xsph) > 0, len(e) > 0
-    for i in range(n):
-        for d in range(dim):
-            s = xsph[i, d] if has_x else 0.0
-            if kind == 0:
-                x0[i, d], v0[i, d] = x[i, d], v[i, d]
+    has_x = len(xsph) > 0
+    if kind == 0:
+        for i in range(n):
+            for d in range(dim):
+                s = xsph[i, d] if has_x else 0.0
+                x0[i, d] = x[i, d]
+                v0[i, d] = v[i, d]
                 x[i, d] += 0.5 * dt * (v[i, d] + s)
                 v[i, d] += 0.5 * dt * dv[i, d]
-            elif kind == 1:
+    elif kind == 1:
+        for i in range(n):
+            for d in range(dim):
+                s = xsph[i, d] if has_x else 0.0
                 v[i, d] = v0[i, d] + dt * dv[i, d]
                 x[i, d] = x0[i, d] + dt * (0.5 * (v0[i, d] + v[i, d]) + s)
-            else:
+    else:
+        for i in range(n):
+            for d in range(dim):
+                s = xsph[i, d] if has_x else 0.0
                 v[i, d] += dt * dv[i, d]
                 x[i, d] += dt * (v[i, d] + s)
-        _scalar_stage(i, dt, rho, rho0, drho, kind)
-        if has_e:
-            _scalar_stage(i, dt, e, e0, de, kind)
+    _scalar_stage(n, dt, rho, rho0, drho, kind)
+    if len(e) > 0:
+        _scalar_stage(n, dt, e, e0, de, kind)
 
 
 @njit(cache=True, inline="always")
-def _scalar_stage(i, dt, a, a0, da, kind):
-    """The stage update of one scalar field (rho, e) at row i, as in :func:`stage`."""
+def _scalar_stage(n, dt, a, a0, da, kind):
+    """The stage update of one scalar field (rho, e) of rows [0, n), as in :func:`stage`."""
     if kind == 0:
-        a0[i] = a[i]
-        a[i] += 0.5 * dt * da[i]
+        for i in range(n):
+            a0[i] = a[i]
+            a[i] += 0.5 * dt * da[i]
     elif kind == 1:
-        a[i] = a0[i] + dt * da[i]
+        for i in range(n):
+            a[i] = a0[i] + dt * da[i]
     else:
-        a[i] += dt * da[i]
+        for i in range(n):
+            a[i] += dt * da[i]
 
 
 @njit(cache=True, inline="always")
@@ -92,6 +105,17 @@ def max_accel2(n, dv, skip):
 
 
 @njit(cache=True)
+def max_ratio(n, a, b, skip):
+    """max over rows [0, n) not skipped of a_i / b_i (0.0 if none), e.g. mu/rho [m2/s]."""
+    best = 0.0
+    masked = len(skip) > 0
+    for i in range(n):
+        if not (masked and skip[i]):
+            best = max(best, a[i] / b[i])
+    return best
+
+
+@njit(cache=True)
 def first_non_finite(n, x, v, rho):
     """(field, row) of the first non-finite value in rows [0, n) of x (field 0), v (1),
     rho (2), in that order of fields; (-1, -1) if all are finite."""
@@ -107,6 +131,20 @@ def first_non_finite(n, x, v, rho):
         if not np.isfinite(rho[i]):
             return 2, i
     return -1, -1
+
+
+@njit(cache=True)
+def inside_box(x, lo, up, out):
+    """out_i |= x_i in the closed box [lo, up] (all axes), for every row of x (N, D)."""
+    for i in range(x.shape[0]):
+        inside = True
+        for d in range(x.shape[1]):
+            if not (lo[d] <= x[i, d] <= up[d]):
+                inside = False
+                break
+        if inside:
+            out[i] = True
+    return out
 
 
 @njit(cache=True)

@@ -192,6 +192,7 @@ def _phase(name: str, c: Checker, dim: int, where: str) -> Phase:
     phase = Phase(
         name=name, kind=kind, eos=eos, regions=tuple(regions),
         viscosity=c.get("viscosity", float, 0.0, nonneg=True),
+        viscous_update=c.get("viscous_update", str, "explicit", choices=("explicit", "implicit")),
         alpha=av["alpha"], beta=av["beta"],
         pressure_smoothing=c.get("pressure_smoothing", float, 0.0, nonneg=True),
         xsph=c.get("xsph", float, 0.0, nonneg=True),
@@ -205,6 +206,9 @@ def _phase(name: str, c: Checker, dim: int, where: str) -> Phase:
         phase = dataclasses.replace(phase, erosion=erosion_from_table(c.sub("erosion"), eos.rho0))
     if kind == "sediment" and eos.needs_energy:
         raise c.fail("eos", "a barotropic law for a sediment (e.g. 'linear', paper Table 1)", eos_table.get("law"))
+    if phase.viscous_update == "implicit" and phase.viscosity <= 0:
+        raise c.fail("viscous_update", "'explicit' for a phase without viscosity (viscosity = 0)",
+                     "implicit")
     for key, top in (("pressure_smoothing", 1.0), ("xsph", 1.0)):
         if getattr(phase, key) > top:
             raise c.fail(key, f"a number in [0, {top:g}]", getattr(phase, key))

@@ -39,6 +39,7 @@ class Phase:
     eos: Any                         # an EquationOfState
     regions: tuple[Region, ...]
     viscosity: float = 0.0           # dynamic viscosity [Pa s]; 0 -> no laminar term
+    viscous_update: str = "explicit"  # "implicit": backward Euler with implicit phases and walls
     alpha: float = 0.0               # Monaghan artificial viscosity (0, 0) -> no term
     beta: float = 0.0
     pressure_smoothing: float = 0.0  # theta_p; 0 -> no smoothing stage

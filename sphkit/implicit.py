@@ -1,0 +1,315 @@
+"""Implicit (backward Euler) laminar viscosity between very viscous phases.
+
+A phase with ``viscous_update = "implicit"`` (the eroded sediment of the flushing scenes,
+750 Pa s) would set the explicit viscous limit dt <= 0.125 h^2 rho/mu, 4.6e-5 s at
+dx = 0.01 m, half the CFL step. Its viscous exchange with phases that are implicit too,
+and with the walls, is therefore taken out of the rate evaluation and applied after each
+velocity update of the integrator as a backward Euler step over the stage's time tau:
+
+    v_i' = v_i + tau [ sum_j K_ij (v_i' - v_j') - B_i (v_i' - u_w,i) ]
+    K_ij = m_j 2 mu_ij / (rho_i rho_j) (x_ij . grad_i W_ij) / (r_ij^2 + eta^2)   (<= 0)
+    B_i  = -4 nu_i (s L_i I + (1 - s) TL_i)      (semi-analytic wall; s = 1 no-slip)
+
+the same Morris et al. (1997) term as :mod:`sphkit.terms.viscosity` (harmonic-mean mu_ij,
+Manenti et al. eq. 5) and the semi-analytic wall term (Di Monaco et al. 2011). Against
+dummy wall particles the neighbour velocity is their no-slip velocity ``vw``. Held
+particles (bed grains, drained, outlet buffer) keep their velocities and enter as given
+values. tau = dt/2 in the symplectic half step and dt in the full step (then
+x' = x + dt (v + v')/2 moves by dt/2 times the change of v') and in forward Euler.
+
+Backward Euler is L-stable: a mode of any stiffness decays in one step, as the grains of
+a very viscous bed load should; it is first order in the viscous part (the rest of the
+scheme keeps its order). The system is solved by conjugate gradients with the particles'
+diagonal blocks as preconditioner: m_i K_ij = m_j K_ji makes it symmetric in the
+mass-weighted inner product, and it is positive definite (>= I). The flushing scenes take
+~15 iterations a solve.
+
+The pairs between an implicit and an explicit phase (sediment with water: the harmonic
+mean is below twice the water's viscosity) stay in the rate evaluation, so the explicit
+viscous limit of an implicit particle is min(mu_i, 2 max mu_explicit)/rho_i
+(:meth:`ImplicitViscosityRuntime.explicit_viscosity`, used by the time step).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+from numba import prange
+
+from .kernels import derivative_id, df_by_id
+from .periodic import min_image
+from .terms.base import Term
+
+TOLERANCE = 1e-12       # relative residual at which the iterations stop
+MAX_ITERATIONS = 1000
+
+
+@dataclass(frozen=True, kw_only=True)
+class ImplicitViscosity(Term):
+    """Plan entry: the phases whose mutual (and wall) viscosity is integrated implicitly."""
+
+    phases: tuple[str, ...]
+    h: float
+    name = "laminar viscosity, implicit (backward Euler)"
+    kind = "update"
+    equation = ("after each velocity update: v_i' = v_i + tau [sum_j K_ij (v_i' - v_j') - B_i v_i'], "
+                "K_ij the Morris term with mu_ij harmonic, B_i the wall term; preconditioned CG")
+    reference = "Morris et al. 1997 eq. 8; Manenti et al. eq. 5; sphkit.implicit"
+
+    def describe(self):
+        return f"{super().describe()}; phases {', '.join(self.phases)}"
+
+
+def implicit_phases(scene) -> tuple[int, ...]:
+    return tuple(k for k, p in enumerate(scene.phases) if p.viscous_update == "implicit")
+
+
+# ---- numba: preconditioned conjugate gradients -----------------------------------------
+@numba.njit(cache=True)
+def _inverse(A):
+    """Inverse of a 1x1, 2x2 or 3x3 matrix (adjugate over determinant)."""
+    d = A.shape[0]
+    out = np.empty_like(A)
+    if d == 1:
+        out[0, 0] = 1.0 / A[0, 0]
+    elif d == 2:
+        det = A[0, 0] * A[1, 1] - A[0, 1] * A[1, 0]
+        out[0, 0], out[0, 1] = A[1, 1] / det, -A[0, 1] / det
+        out[1, 0], out[1, 1] = -A[1, 0] / det, A[0, 0] / det
+    else:
+        for a in range(3):
+            for b in range(3):
+                a1, a2 = (b + 1) % 3, (b + 2) % 3
+                b1, b2 = (a + 1) % 3, (a + 2) % 3
+                out[a, b] = A[a1, b1] * A[a2, b2] - A[a1, b2] * A[a2, b1]
+        det = A[0, 0] * out[0, 0] + A[0, 1] * out[1, 0] + A[0, 2] * out[2, 0]
+        for a in range(3):
+            for b in range(3):
+                out[a, b] /= det
+    return out
+
+
+@numba.njit(cache=True)
+def _diagonal_blocks(tau, S, B, Dm, D_inv):
+    """Dm_k = (1 + tau S_k) I + tau B_k (B_k positive semi-definite) and its inverse."""
+    d = B.shape[1]
+    for k in range(len(S)):
+        for a in range(d):
+            for b in range(d):
+                Dm[k, a, b] = tau * B[k, a, b] + ((1.0 + tau * S[k]) if a == b else 0.0)
+        D_inv[k] = _inverse(Dm[k])
+
+
+@numba.njit(cache=True)
+def _apply(tau, x, start, K, local, Dm, out):
+    """out = A x for the unknowns: (A x)_k = ((1 + tau S_k) I + tau B_k) x_k - tau sum_q |K_kq| x_q
+    (Dm holds the diagonal blocks)."""
+    n, d = x.shape
+    for k in range(n):
+        for a in range(d):
+            s = 0.0
+            for b in range(d):
+                s += Dm[k, a, b] * x[k, b]
+            out[k, a] = s
+        for p in range(start[k], start[k + 1]):
+            q = local[p]
+            if q >= 0:
+                w = tau * K[p]                 # = -tau |K_kq|
+                for a in range(d):
+                    out[k, a] += w * x[q, a]
+
+
+@numba.njit(cache=True)
+def _dot(m, a, b):
+    """<a, b>_M = sum_k m_k a_k . b_k, the inner product in which A is symmetric."""
+    s = 0.0
+    for k in range(a.shape[0]):
+        for c in range(a.shape[1]):
+            s += m[k] * a[k, c] * b[k, c]
+    return s
+
+
+@numba.njit(cache=True)
+def _precondition(D_inv, r, z):
+    for k in range(r.shape[0]):
+        for a in range(r.shape[1]):
+            s = 0.0
+            for b in range(r.shape[1]):
+                s += D_inv[k, a, b] * r[k, b]
+            z[k, a] = s
+
+
+@numba.njit(cache=True)
+def _conjugate_gradients(tau, x, b, m, start, K, local, Dm, D_inv, tol, max_iterations):
+    """Solve A x = b in place, x the first guess, by conjugate gradients preconditioned
+    with the diagonal blocks. m_k A_kq = m_q A_qk (K_kq m_k = K_qk m_q), so A is symmetric
+    in <., .>_M. Stops when max |r_k| <= tol max |b_k|; since A >= I in that inner
+    product, the error in v is at most the residual. Returns the iterations
+    (max_iterations + 1 if not converged)."""
+    n, d = x.shape
+    r = np.empty_like(x)
+    z = np.empty_like(x)
+    Ap = np.empty_like(x)
+    _apply(tau, x, start, K, local, Dm, Ap)
+    bmax = 1e-300
+    for k in range(n):
+        for a in range(d):
+            r[k, a] = b[k, a] - Ap[k, a]
+            bmax = max(bmax, abs(b[k, a]))
+    _precondition(D_inv, r, z)
+    p = z.copy()
+    rz = _dot(m, r, z)
+    for it in range(1, max_iterations + 1):
+        if np.abs(r).max() <= tol * bmax:
+            return it - 1
+        _apply(tau, p, start, K, local, Dm, Ap)
+        alpha = rz / _dot(m, p, Ap)
+        x += alpha * p
+        r -= alpha * Ap
+        _precondition(D_inv, r, z)
+        rz_new = _dot(m, r, z)
+        beta = rz_new / rz
+        rz = rz_new
+        p[:] = z + beta * p
+    return max_iterations + 1 if np.abs(r).max() > tol * bmax else max_iterations
+
+
+@numba.njit(cache=True)
+def _pairs(rows, offsets, index, x, m, rho, mu, member, n_fluid, R, inv_h, dwfac, eta2, kid,
+           period, start, cols, K):
+    """Neighbours j of each row i = rows[k] in an implicit phase (or dummy walls, j >= n_fluid)
+    within the support R, in CSR form (start, cols), with the Morris coefficient
+    K_ij = m_j 2 mu_ij/(rho_i rho_j) dW/dr r/(r^2 + eta^2) [1/s] (mu_ij harmonic; mu_i at
+    walls). Returns the number of pairs."""
+    dim = x.shape[1]
+    p = 0
+    for k in range(len(rows)):
+        i = rows[k]
+        start[k] = p
+        for jj in range(offsets[i], offsets[i + 1]):
+            j = index[jj]
+            if j == i or not member[j]:
+                continue
+            r2 = 0.0
+            for a in range(dim):
+                t = min_image(x[i, a] - x[j, a], period[a])
+                r2 += t * t
+            if r2 >= R * R:
+                continue
+            r = np.sqrt(r2)
+            if j >= n_fluid:
+                mu_ij = mu[i]
+            else:
+                s = mu[i] + mu[j]
+                mu_ij = 2.0 * mu[i] * mu[j] / s if s > 0.0 else 0.0
+            dw = dwfac * df_by_id(kid, r * inv_h)
+            K[p] = m[j] * 2.0 * mu_ij / (rho[i] * rho[j]) * dw * r / (r2 + eta2)
+            cols[p] = j
+            p += 1
+    start[len(rows)] = p
+    return p
+
+
+# ---- the runtime ---------------------------------------------------------------------------
+class ImplicitViscosityRuntime:
+    """Applies the backward Euler viscous step to the moving particles of implicit phases."""
+
+    def __init__(self, sim, phases: tuple[int, ...]):
+        s = sim.scene
+        self.sim = sim
+        self.n = n = sim.n_fluid
+        self.member = np.zeros(sim.n, dtype=np.bool_)     # rows of implicit phases
+        for k in phases:
+            lo, hi = sim.ranges[k]
+            self.member[lo:hi] = True
+        wall_particles = sim.plan.boundary is not None and sim.plan.boundary.has_particles
+        if wall_particles:                                 # dummy walls: no-slip neighbours
+            self.member[n:] = True
+        self.wall_particles = wall_particles
+        self.h = s.h
+        self.eta2 = 0.01 * s.h * s.h
+        self.support = sim.plan.support_radius
+        k = sim.plan.kernel
+        self.kid = derivative_id(k, s.dimension)
+        self.dwfac = k.sigma(s.dimension) / s.h ** (s.dimension + 1)
+        self.period = (np.zeros(s.dimension) if sim.box is None
+                       else np.asarray(sim.box.period, dtype=np.float64))
+        self.dim = s.dimension
+        explicit = [p.viscosity for k, p in enumerate(s.phases) if k not in phases and p.viscosity > 0]
+        self.mu_explicit = max(explicit, default=0.0)
+        self.explicit_mu = self.explicit_viscosity(sim.F.mu[:n])   # the rows' mu is constant
+        self.iterations = 0               # CG iterations of the last solve
+        self.max_iterations_seen = 0
+
+    def explicit_viscosity(self, mu: np.ndarray) -> np.ndarray:
+        """Viscosity [Pa s] of each fluid row in the explicit (rate) part: for implicit
+        rows the largest harmonic mean with an explicit phase, < 2 mu_explicit."""
+        out = np.array(mu, dtype=np.float64)
+        m = self.member[: len(out)]
+        out[m] = np.minimum(out[m], 2.0 * self.mu_explicit)
+        return out
+
+    def unknowns(self) -> np.ndarray:
+        held, prescribed = self.sim.held_masks()
+        move = self.member[: self.n].copy()
+        if held is not None:
+            move &= ~(held | prescribed)
+        return np.flatnonzero(move)
+
+    def _pairs(self, rows):
+        """CSR of the implicit neighbours of rows within the support: (start, owner, cols, K)."""
+        sim, F = self.sim, self.sim.F
+        nl = sim.neighbours
+        size = int((nl.offsets[rows + 1] - nl.offsets[rows]).sum())
+        start = np.empty(len(rows) + 1, dtype=np.int64)
+        cols = np.empty(size, dtype=np.int64)
+        K = np.empty(size)
+        p = _pairs(rows, nl.offsets, nl.index, F.x, F.m, F.rho, F.mu, self.member, self.n,
+                   self.support, 1.0 / self.h, self.dwfac, self.eta2, self.kid, self.period,
+                   start, cols, K)
+        owner = np.repeat(np.arange(len(rows)), np.diff(start))
+        return start, owner, cols[:p], K[:p]
+
+    def solve(self, tau: float, shift: float) -> int:
+        """Backward Euler viscous step over tau [s] for the moving implicit rows, then
+        x += shift * (change of v) [shift in s]. Returns the number of CG iterations."""
+        sim, F = self.sim, self.sim.F
+        rows = self.unknowns()
+        if len(rows) == 0 or tau <= 0.0:
+            self.iterations = 0
+            return 0
+        start, owner, cols, K = self._pairs(rows)
+        d = self.dim
+        S = -np.bincount(owner, weights=K, minlength=len(rows))
+        v0 = F.v[rows].copy()
+        rhs = v0.copy()
+        B = np.zeros((len(rows), d, d))
+        blocks = getattr(sim.wall, "viscous_blocks", None)
+        if blocks is not None:
+            B, uw = blocks(rows, F)
+            rhs += tau * np.einsum("kab,kb->ka", B, uw)
+        local_of = np.full(sim.n, -1, dtype=np.int64)
+        local_of[rows] = np.arange(len(rows))
+        local = local_of[cols]
+        given = F.v[cols]
+        if self.wall_particles:
+            wall = cols >= self.n
+            given[wall] = F.vw[cols[wall]]
+        fixed = local < 0                        # given neighbours go to the right-hand side
+        np.add.at(rhs, owner[fixed], -tau * K[fixed, None] * given[fixed])
+        Dm = np.empty((len(rows), d, d))
+        D_inv = np.empty((len(rows), d, d))
+        _diagonal_blocks(tau, S, B, Dm, D_inv)
+        out = v0.copy()
+        self.iterations = _conjugate_gradients(tau, out, rhs, F.m[rows], start, K, local, Dm, D_inv,
+                                               TOLERANCE, MAX_ITERATIONS)
+        if self.iterations > MAX_ITERATIONS:
+            from .solver import SimulationError
+            raise SimulationError(f"implicit viscosity: no convergence in {MAX_ITERATIONS} iterations "
+                               f"({len(rows)} unknowns, tau = {tau:.3g} s) at t = {sim.t:.6g} s")
+        self.max_iterations_seen = max(self.max_iterations_seen, self.iterations)
+        F.v[rows] = out
+        if shift != 0.0:
+            F.x[rows] += shift * (out - v0)
+        return self.iterations
