@@ -1,6 +1,6 @@
 """Sediment flushing runs, 2D and 3D: profiles, drained volume, mass balance, cost.
 
-    sphkit simulate flushing-2d --out runs/flushing-2d        # ~35 min on one core
+    sphkit simulate flushing-2d --out runs/flushing-2d        # ~10 min on one core
     sphkit simulate flushing-3d --out runs/flushing-3d        # ~12 h on one core (resumable)
     python benchmarks/flushing.py --run2d runs/flushing-2d [--run3d runs/flushing-3d] \
         [--time-steps 2000 --threads 1 2]

@@ -211,6 +211,24 @@ def _pairs(rows, offsets, index, x, m, rho, mu, member, n_fluid, R, inv_h, dwfac
     return p
 
 
+@numba.njit(cache=True)
+def _system(tau, rows, start, cols, K, local_of, v, vw, n_fluid, S, rhs, local):
+    """S_k = sum_j |K_kj|, local[p] = the unknown of column p (-1: a given value) and
+    rhs_k = v_k + tau sum_(j given) |K_kj| v_j (dummy wall particles, j >= n_fluid: vw_j)."""
+    d = v.shape[1]
+    for k in range(len(rows)):
+        S[k] = 0.0
+        for a in range(d):
+            rhs[k, a] = v[rows[k], a]
+        for p in range(start[k], start[k + 1]):
+            j = cols[p]
+            S[k] -= K[p]
+            local[p] = local_of[j]
+            if local[p] < 0:
+                for a in range(d):
+                    rhs[k, a] -= tau * K[p] * (vw[j, a] if j >= n_fluid else v[j, a])
+
+
 # ---- the runtime ---------------------------------------------------------------------------
 class ImplicitViscosityRuntime:
     """Applies the backward Euler viscous step to the moving particles of implicit phases."""
@@ -239,6 +257,7 @@ class ImplicitViscosityRuntime:
         explicit = [p.viscosity for k, p in enumerate(s.phases) if k not in phases and p.viscosity > 0]
         self.mu_explicit = max(explicit, default=0.0)
         self.explicit_mu = self.explicit_viscosity(sim.F.mu[:n])   # the rows' mu is constant
+        self._local_of = np.full(sim.n, -1, dtype=np.int64)   # row -> unknown (scratch)
         self.iterations = 0               # CG iterations of the last solve
         self.max_iterations_seen = 0
 
@@ -257,20 +276,6 @@ class ImplicitViscosityRuntime:
             move &= ~(held | prescribed)
         return np.flatnonzero(move)
 
-    def _pairs(self, rows):
-        """CSR of the implicit neighbours of rows within the support: (start, owner, cols, K)."""
-        sim, F = self.sim, self.sim.F
-        nl = sim.neighbours
-        size = int((nl.offsets[rows + 1] - nl.offsets[rows]).sum())
-        start = np.empty(len(rows) + 1, dtype=np.int64)
-        cols = np.empty(size, dtype=np.int64)
-        K = np.empty(size)
-        p = _pairs(rows, nl.offsets, nl.index, F.x, F.m, F.rho, F.mu, self.member, self.n,
-                   self.support, 1.0 / self.h, self.dwfac, self.eta2, self.kid, self.period,
-                   start, cols, K)
-        owner = np.repeat(np.arange(len(rows)), np.diff(start))
-        return start, owner, cols[:p], K[:p]
-
     def solve(self, tau: float, shift: float) -> int:
         """Backward Euler viscous step over tau [s] for the moving implicit rows, then
         x += shift * (change of v) [shift in s]. Returns the number of CG iterations."""
@@ -279,25 +284,26 @@ class ImplicitViscosityRuntime:
         if len(rows) == 0 or tau <= 0.0:
             self.iterations = 0
             return 0
-        start, owner, cols, K = self._pairs(rows)
-        d = self.dim
-        S = -np.bincount(owner, weights=K, minlength=len(rows))
-        v0 = F.v[rows].copy()
-        rhs = v0.copy()
-        B = np.zeros((len(rows), d, d))
+        nl, d, k = sim.neighbours, self.dim, len(rows)
+        size = int((nl.offsets[rows + 1] - nl.offsets[rows]).sum())
+        start = np.empty(k + 1, dtype=np.int64)
+        cols = np.empty(size, dtype=np.int64)
+        K = np.empty(size)
+        p = _pairs(rows, nl.offsets, nl.index, F.x, F.m, F.rho, F.mu, self.member, self.n,
+                   self.support, 1.0 / self.h, self.dwfac, self.eta2, self.kid, self.period,
+                   start, cols, K)
+        cols, K = cols[:p], K[:p]
+        self._local_of[rows] = np.arange(k)
+        S, rhs, local = np.empty(k), np.empty((k, d)), np.empty(p, dtype=np.int64)
+        vw = F.vw if self.wall_particles else F.v
+        _system(tau, rows, start, cols, K, self._local_of, F.v, vw, self.n, S, rhs, local)
+        self._local_of[rows] = -1
+        v0 = F.v[rows]
+        B = np.zeros((k, d, d))
         blocks = getattr(sim.wall, "viscous_blocks", None)
         if blocks is not None:
             B, uw = blocks(rows, F)
             rhs += tau * np.einsum("kab,kb->ka", B, uw)
-        local_of = np.full(sim.n, -1, dtype=np.int64)
-        local_of[rows] = np.arange(len(rows))
-        local = local_of[cols]
-        given = F.v[cols]
-        if self.wall_particles:
-            wall = cols >= self.n
-            given[wall] = F.vw[cols[wall]]
-        fixed = local < 0                        # given neighbours go to the right-hand side
-        np.add.at(rhs, owner[fixed], -tau * K[fixed, None] * given[fixed])
         Dm = np.empty((len(rows), d, d))
         D_inv = np.empty((len(rows), d, d))
         _diagonal_blocks(tau, S, B, Dm, D_inv)

@@ -260,9 +260,11 @@ def test_facing_planes_of_a_narrow_slot_are_summed_from_the_table(dim):
     summed = 0
     for i in range(len(x)):
         elems, _, _ = sa._near_elements(x, i, A, B, T, PN, dim, lo, inv, dims, off, idx, w.R)
+        partners = np.empty(sa.MAX_PLANES, dtype=np.int64)
         planes = sa._separate_planes(x, i, elems, A, B, T, N, g.group, g.open_edge, w.R,
-                                     np.empty(sa.MAX_PLANES), np.empty(sa.MAX_PLANES, dtype=np.int64))
-        summed += planes == 2
+                                     np.empty(sa.MAX_PLANES), np.empty(sa.MAX_PLANES, dtype=np.int64),
+                                     partners)
+        summed += planes == 2 and (partners[:2] < 0).all()
         away = x[i, -1] > w.R and (dim == 2 or w.R < x[i, 0] < 0.12 - w.R)
         if away:                            # from the floor and the ends: always tabulated
             assert planes >= 1
@@ -409,3 +411,30 @@ def _stepped_tank():
             sim.step()
         _TANK.append(sim)
     return _TANK[0]
+
+
+def test_right_angled_edges_are_tabulated_and_match_the_quadrature():
+    """flushing-3d: particles within R of a right-angled edge (a side wall meeting the
+    front or back wall) take the edge table (sphkit.boundaries.sa_wedge) instead of the
+    quadrature. Their integrals agree with the 8-point quadrature of the whole wall to
+    1e-5 of each quantity's scale (measured: 2e-7 Omega, 8e-7 G h, 3e-7 M, 4e-7 L h^2)."""
+    from sphkit.boundaries import semi_analytic as sa
+    sim = Simulation(load_scene("flushing-3d"))
+    w, g = sim.wall, sim.wall.geometry
+    w.run("integrals", sim.F, sim.R)
+    x = sim.F.x[: sim.n_fluid]
+    held, _ = sim.held_masks()
+    A, B, T, N, PN, lo, inv, dims, off, idx = w._geo
+    k = kernel_from_name(sim.scene.kernel)
+    edge = []
+    for i in np.flatnonzero(~held):
+        elems, _, _ = sa._near_elements(x, i, A, B, T, PN, 3, lo, inv, dims, off, idx, w.R)
+        partners = np.empty(sa.MAX_PLANES, dtype=np.int64)
+        planes = sa._separate_planes(x, i, elems, A, B, T, N, g.group, g.open_edge, w.R,
+                                     np.empty(sa.MAX_PLANES), np.empty(sa.MAX_PLANES, dtype=np.int64),
+                                     partners)
+        if planes > 0 and (partners[:planes] >= 0).any():
+            edge.append(i)
+    assert len(edge) > 400                     # 484: the side layers along the end walls
+    for i in edge[::6]:
+        _assert_matches_whole_wall_quadrature(w, x, i, sim.scene.h, k)

@@ -102,6 +102,7 @@ from ..vec import dot, like
 from . import wall_geometry as wg
 from .base import BoundaryModel
 from .sa_beta import plane_k3, plane_ratio
+from .sa_wedge import wedge_table, wedge_values
 from .sa_integrals import (kernel_id, mesh_integrals, polyline_integrals, sa_elements_2d,
                            sa_elements_3d)
 
@@ -189,11 +190,25 @@ def _near_elements(x, i, geom_A, geom_B, geom_T, PN, dim, lo, inv, dims, off, id
     return buf[:m], near, nearest
 
 
+@numba.njit(cache=True, inline="always")
+def _on_a_plane(p, planes, n_planes):
+    """True if the point p lies on one of planes[:n_planes] (rows: normal, offset)."""
+    for k in range(n_planes):
+        r = planes[k, 3]
+        for a in range(p.shape[0]):
+            r -= planes[k, a] * p[a]
+        if abs(r) < 1e-9:
+            return True
+    return False
+
+
 @numba.njit(cache=True)
-def _inside_one_plane(x, i, elems, A, B, T, N, group, open_edge, R):
+def _inside_one_plane(x, i, elems, A, B, T, N, group, open_edge, R, others, n_others):
     """Signed distance zeta to the plane if every near element lies on one line/plane and
     the part of the support on it (radius sqrt(R^2 - zeta^2) about the foot point) is
-    covered by them (foot point on an element, no open edge within that radius); else -1."""
+    covered by them (foot point on an element, no open edge within that radius, except
+    edges that lie on one of the planes ``others[:n_others]`` (rows: normal, offset): the
+    plane ends there at another wall); else -1."""
     dim = x.shape[1]
     e0 = elems[0]
     for k in range(1, elems.shape[0]):
@@ -222,7 +237,8 @@ def _inside_one_plane(x, i, elems, A, B, T, N, group, open_edge, R):
                     px = A[e, 0] if c == 0 else B[e, 0]
                     py = A[e, 1] if c == 0 else B[e, 1]
                     if (f[0] - px) ** 2 + (f[1] - py) ** 2 < rd2:
-                        return -1.0
+                        if not _on_a_plane(A[e] if c == 0 else B[e], others, n_others):
+                            return -1.0
         else:
             inside = True
             for c in range(3):
@@ -239,7 +255,8 @@ def _inside_one_plane(x, i, elems, A, B, T, N, group, open_edge, R):
                 if open_edge[e, c]:
                     t = min(1.0, max(0.0, (rel @ ed) / (ed @ ed)))
                     d = rel - t * ed
-                    if d @ d < rd2:
+                    if d @ d < rd2 and not (_on_a_plane(p0, others, n_others)
+                                            and _on_a_plane(p1, others, n_others)):
                         return -1.0
             if inside:
                 covered = True
@@ -250,7 +267,7 @@ MAX_PLANES = 4      # separate planes summed from the table (e.g. the two faces 
 
 
 @numba.njit(cache=True)
-def _separate_planes(x, i, elems, A, B, T, N, group, open_edge, R, zetas, firsts):
+def _separate_planes(x, i, elems, A, B, T, N, group, open_edge, R, zetas, firsts, partners):
     """How many planes (lines in 2D) the near elements lie on, if the table can be summed
     over them: each plane's part of the support is covered by its elements (as in
     :func:`_inside_one_plane`) and the solid half-spaces behind any two planes do not meet
@@ -261,7 +278,10 @@ def _separate_planes(x, i, elems, A, B, T, N, group, open_edge, R, zetas, firsts
     unless: the planes are parallel and face each other (n_1 . n_2 < 0), or the closest
     point of their intersection to x is at least R away. That closest point is the foot
     on plane 1 if it is behind plane 2, the foot on plane 2 if behind plane 1, else the
-    foot on the intersection line (a point in 2D)."""
+    foot on the intersection line (a point in 2D). In 3D two perpendicular planes may meet
+    within R if neither meets a third: partners[p] = q and partners[q] = p (else -1). The
+    fluid then fills the quadrant between them (each foot point is on its plane's
+    elements), and sa_wedge's table gives each plane's share."""
     dim = x.shape[1]
     m = elems.shape[0]
     count = 0
@@ -277,15 +297,30 @@ def _separate_planes(x, i, elems, A, B, T, N, group, open_edge, R, zetas, firsts
             firsts[count] = elems[k]
             count += 1
     sub = np.empty(m, dtype=np.int64)
+    planes = np.empty((count, 4))              # normal, offset of each plane
+    for q in range(count):
+        e = firsts[q]
+        planes[q, 3] = 0.0
+        for a in range(dim):
+            planes[q, a] = N[e, a]
+            planes[q, 3] += N[e, a] * (A[e, a] if dim == 2 else T[e, 0, a])
+    others = np.empty((count, 4))
     for q in range(count):
         ns = 0
         for k in range(m):
             if group[elems[k]] == group[firsts[q]]:
                 sub[ns] = elems[k]
                 ns += 1
-        zetas[q] = _inside_one_plane(x, i, sub[:ns], A, B, T, N, group, open_edge, R)
+        no = 0                                 # the other planes: an edge may end on one
+        for r in range(count):
+            if r != q:
+                others[no] = planes[r]
+                no += 1
+        zetas[q] = _inside_one_plane(x, i, sub[:ns], A, B, T, N, group, open_edge, R, others, no)
         if zetas[q] < 0.0:
             return -1
+    for p in range(count):
+        partners[p] = -1
     for p in range(count):
         n1 = N[firsts[p]]
         s1 = zetas[p]
@@ -308,7 +343,13 @@ def _separate_planes(x, i, elems, A, B, T, N, group, open_edge, R, zetas, firsts
             b2 = (s2 - c * s1) / det
             d2 = a1 * a1 + b2 * b2 + 2.0 * a1 * b2 * c
             if d2 < R * R:
-                return -1
+                # a right-angled edge within the support (3D): tabulated too (sa_wedge), if
+                # neither plane meets a third one within the support
+                if dim == 3 and abs(c) < 1e-9 and partners[p] < 0 and partners[q] < 0:
+                    partners[p] = q
+                    partners[q] = p
+                else:
+                    return -1
     return count
 
 
@@ -337,8 +378,31 @@ def _add_beta(i, v, V, N, e, k3, KB, KG):
 
 
 @numba.njit(cache=True)
+def _add_wedge_plane(i, ea, eb, sa, sb, v, V, N, tab, wedge, R, vals, om, G, M, L, TL, TLn,
+                     KB, KG):
+    """Plane a's share at a right-angled edge with plane b (sa_wedge), in the frame
+    (n_a, n_b, t = n_a x n_b); its beta term as the quadrature path takes it."""
+    wedge_values(wedge, sa, sb, R, vals)
+    na, nb = N[ea], N[eb]
+    t = np.empty(3)
+    t[0] = na[1] * nb[2] - na[2] * nb[1]
+    t[1] = na[2] * nb[0] - na[0] * nb[2]
+    t[2] = na[0] * nb[1] - na[1] * nb[0]
+    om[i] += vals[0]
+    L[i] += vals[3]
+    for a in range(3):
+        G[i, a] += vals[1] * na[a] + vals[2] * nb[a]
+        for b in range(3):
+            TL[i, a, b] += vals[3] * na[a] * na[b]
+            TLn[i, a, b] += vals[4] * na[a] * na[b]
+            M[i, a, b] += (vals[5] * na[a] * na[b] + vals[6] * nb[a] * nb[b] + vals[7] * t[a] * t[b]
+                           + vals[8] * (na[a] * nb[b] + nb[a] * na[b]))
+    _add_beta(i, v, V, N, ea, vals[4] * _plane_values(tab, sa, R)[7], KB, KG)
+
+
+@numba.njit(cache=True)
 def _integrals_row(i, x, v, A, B, T, N, PN, lo, inv, dims, off, idx, h, kid, R, order,
-                   group, open_edge, tab, V, om, G, M, L, TL, TLn, zeta, uw, KB, KG, nz):
+                   group, open_edge, tab, wedge, V, om, G, M, L, TL, TLn, zeta, uw, KB, KG, nz):
     dim = x.shape[1]
     om[i] = 0.0
     L[i] = 0.0
@@ -361,9 +425,20 @@ def _integrals_row(i, x, v, A, B, T, N, PN, lo, inv, dims, off, idx, h, kid, R, 
         return
     zetas = np.empty(MAX_PLANES)
     firsts = np.empty(MAX_PLANES, dtype=np.int64)
-    planes = _separate_planes(x, i, elems, A, B, T, N, group, open_edge, R, zetas, firsts)
-    if planes > 0:              # flat walls, away from edges, solids apart: tabulated
+    partners = np.empty(MAX_PLANES, dtype=np.int64)
+    planes = _separate_planes(x, i, elems, A, B, T, N, group, open_edge, R, zetas, firsts, partners)
+    if planes > 0 and wedge.shape[0] == 2:      # no edge table: edges take the quadrature
         for q in range(planes):
+            if partners[q] >= 0:
+                planes = -1
+    if planes > 0:              # flat walls, solids apart or at right-angled edges: tabulated
+        vals = np.empty(9)
+        for q in range(planes):
+            if partners[q] >= 0:        # a right-angled edge (sa_wedge)
+                p = partners[q]
+                _add_wedge_plane(i, firsts[q], firsts[p], zetas[q], zetas[p], v, V, N, tab,
+                                 wedge, R, vals, om, G, M, L, TL, TLn, KB, KG)
+                continue
             row = _plane_values(tab, zetas[q], R)
             e = firsts[q]
             om[i] += row[0]
@@ -413,7 +488,7 @@ def _integrals_row(i, x, v, A, B, T, N, PN, lo, inv, dims, off, idx, h, kid, R, 
 
 @numba.njit(parallel=True, cache=True)
 def _integrals(n, x, v, held, A, B, T, N, PN, lo, inv, dims, off, idx, h, kid, R, order,
-               group, open_edge, tab, V, om, G, M, L, TL, TLn, zeta, uw, KB, KG, nz):
+               group, open_edge, tab, wedge, V, om, G, M, L, TL, TLn, zeta, uw, KB, KG, nz):
     """Integrals of every fluid particle; held ones (bed grains, drained particles, whose
     rates are zeroed anyway) and those whose grid cell lists no element get zeros
     (omega = 0: no wall terms; zeta = inf). The grain states are
@@ -435,7 +510,7 @@ def _integrals(n, x, v, held, A, B, T, N, PN, lo, inv, dims, off, idx, h, kid, R
             nz[i, :] = 0.0
             continue
         _integrals_row(i, x, v, A, B, T, N, PN, lo, inv, dims, off, idx, h, kid, R, order,
-                       group, open_edge, tab, V, om, G, M, L, TL, TLn, zeta, uw, KB, KG, nz)
+                       group, open_edge, tab, wedge, V, om, G, M, L, TL, TLn, zeta, uw, KB, KG, nz)
 
 
 # ---- numba: rates ------------------------------------------------------------------------
@@ -605,6 +680,16 @@ class SemiAnalyticWall(BoundaryModel):
 PLANE_ROWS = 1025
 
 
+def _has_right_angle(geometry) -> bool:
+    """True if two element groups (planes) of the geometry are perpendicular."""
+    first = {}
+    for e, g in enumerate(np.asarray(geometry.group)):
+        first.setdefault(int(g), e)
+    normals = np.asarray(geometry.N)[list(first.values())]
+    c = np.abs(normals @ normals.T)
+    return bool(np.any(c < 1e-9))
+
+
 def plane_table(kernel, h, dim, rows=PLANE_ROWS):
     """Integrals of an infinite flat wall at distances zeta_k = k R/(rows-1), columns
     (Omega, G.n, L, L_n, M_nn, M_tt, K3, K3/L_n) [-, 1/m, 1/m2, 1/m2, -, -, 1/m3, 1/m];
@@ -644,6 +729,9 @@ class SemiAnalyticRuntime:
         self.grid = wg.ElementGrid.build(self.geometry, self.R)
         self.kid = kernel_id(sim.plan.kernel)
         self.table = plane_table(sim.plan.kernel, s.h, d)
+        # the edge table (a 2 x 2 stand-in: none, edges take the quadrature)
+        self.wedge = (wedge_table(self.kid, s.h, self.R) if d == 3 and _has_right_angle(self.geometry)
+                      else np.zeros((2, 2, 9)))
         g = self.geometry
         A, B, T, PN = wg.element_arrays(g)
         self._geo = (A, B, T, np.ascontiguousarray(g.N), PN, self.grid.lo, 1.0 / self.grid.cell,
@@ -705,7 +793,7 @@ class SemiAnalyticRuntime:
                 held = self._none_held
             self._held = held
             _integrals(self.n, F.x, F.v, held, *self._geo, self.h, self.kid, self.R, self.model.order,
-                       self.geometry.group, self.geometry.open_edge, self.table,
+                       self.geometry.group, self.geometry.open_edge, self.table, self.wedge,
                        np.ascontiguousarray(self.geometry.V), self.omega, self.G, self.M, self.L,
                        self.TL, self.TLn, self.zeta, self.uw, self.KB, self.KG, self.nz)
         elif action == "rates":
