@@ -260,7 +260,7 @@ def test_facing_planes_of_a_narrow_slot_are_summed_from_the_table(dim):
     summed = 0
     for i in range(len(x)):
         elems, _, _ = sa._near_elements(x, i, A, B, T, PN, dim, lo, inv, dims, off, idx, w.R)
-        partners = np.empty(sa.MAX_PLANES, dtype=np.int64)
+        partners = np.empty((sa.MAX_PLANES, 2), dtype=np.int64)
         planes = sa._separate_planes(x, i, elems, A, B, T, N, g.group, g.open_edge, w.R,
                                      np.empty(sa.MAX_PLANES), np.empty(sa.MAX_PLANES, dtype=np.int64),
                                      partners)
@@ -415,8 +415,8 @@ def _stepped_tank():
 
 def test_right_angled_edges_are_tabulated_and_match_the_quadrature():
     """flushing-3d: particles within R of a right-angled edge (a side wall meeting the
-    front or back wall) take the edge table (sphkit.boundaries.sa_wedge) instead of the
-    quadrature. Their integrals agree with the 8-point quadrature of the whole wall to
+    front or back wall, or, in the middle layer, both: the side wall is a strip between
+    them) take the edge table (sphkit.boundaries.sa_wedge) instead of the quadrature. Their integrals agree with the 8-point quadrature of the whole wall to
     1e-5 of each quantity's scale (measured: 2e-7 Omega, 8e-7 G h, 3e-7 M, 4e-7 L h^2)."""
     from sphkit.boundaries import semi_analytic as sa
     sim = Simulation(load_scene("flushing-3d"))
@@ -426,15 +426,16 @@ def test_right_angled_edges_are_tabulated_and_match_the_quadrature():
     held, _ = sim.held_masks()
     A, B, T, N, PN, lo, inv, dims, off, idx = w._geo
     k = kernel_from_name(sim.scene.kernel)
-    edge = []
+    edge, strips = [], 0
     for i in np.flatnonzero(~held):
         elems, _, _ = sa._near_elements(x, i, A, B, T, PN, 3, lo, inv, dims, off, idx, w.R)
-        partners = np.empty(sa.MAX_PLANES, dtype=np.int64)
+        partners = np.empty((sa.MAX_PLANES, 2), dtype=np.int64)
         planes = sa._separate_planes(x, i, elems, A, B, T, N, g.group, g.open_edge, w.R,
                                      np.empty(sa.MAX_PLANES), np.empty(sa.MAX_PLANES, dtype=np.int64),
                                      partners)
         if planes > 0 and (partners[:planes] >= 0).any():
             edge.append(i)
-    assert len(edge) > 400                     # 484: the side layers along the end walls
+            strips += (partners[:planes, 1] >= 0).any()
+    assert len(edge) > 600 and strips > 150    # side and middle layers along the end walls
     for i in edge[::6]:
         _assert_matches_whole_wall_quadrature(w, x, i, sim.scene.h, k)

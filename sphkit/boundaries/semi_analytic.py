@@ -84,6 +84,14 @@ element's velocity u_w.
 The integrals are computed once per rate evaluation for the fluid particles near a wall
 (an :class:`~sphkit.boundaries.wall_geometry.ElementGrid` finds their elements), with
 ``order``-point Gauss-Legendre angular pieces (radial parts exact; see sa_integrals).
+Where the near elements lie on flat planes whose solids do not meet inside the support
+they come from the infinite-plane table (:func:`plane_table`), and in 3D also at a
+right-angled edge between two of them (:mod:`sphkit.boundaries.sa_wedge`); elsewhere
+(corners, open edges, other angles) from the quadrature. In flushing-3d the edge table
+cut the wall integrals from 132 to 51 ms an evaluation (loaded machine).
+
+The "implicit" viscous update (:mod:`sphkit.implicit`) takes the laminar wall term of
+its phases out of the rates (``explicit`` per phase, :meth:`SemiAnalyticRuntime.viscous_blocks`).
 """
 from __future__ import annotations
 
@@ -267,6 +275,23 @@ MAX_PLANES = 4      # separate planes summed from the table (e.g. the two faces 
 
 
 @numba.njit(cache=True)
+def _add_partner(partners, p, q, N, firsts):
+    """Record q as a right-angle partner of plane p: the first, or a second one facing the
+    first (n . n' = -1); False if p cannot take it."""
+    if partners[p, 0] < 0:
+        partners[p, 0] = q
+        return True
+    if partners[p, 1] < 0:
+        c = 0.0
+        for a in range(N.shape[1]):
+            c += N[firsts[partners[p, 0]], a] * N[firsts[q], a]
+        if c < -1.0 + 1e-12:
+            partners[p, 1] = q
+            return True
+    return False
+
+
+@numba.njit(cache=True)
 def _separate_planes(x, i, elems, A, B, T, N, group, open_edge, R, zetas, firsts, partners):
     """How many planes (lines in 2D) the near elements lie on, if the table can be summed
     over them: each plane's part of the support is covered by its elements (as in
@@ -278,10 +303,12 @@ def _separate_planes(x, i, elems, A, B, T, N, group, open_edge, R, zetas, firsts
     unless: the planes are parallel and face each other (n_1 . n_2 < 0), or the closest
     point of their intersection to x is at least R away. That closest point is the foot
     on plane 1 if it is behind plane 2, the foot on plane 2 if behind plane 1, else the
-    foot on the intersection line (a point in 2D). In 3D two perpendicular planes may meet
-    within R if neither meets a third: partners[p] = q and partners[q] = p (else -1). The
-    fluid then fills the quadrant between them (each foot point is on its plane's
-    elements), and sa_wedge's table gives each plane's share."""
+    foot on the intersection line (a point in 2D). In 3D two perpendicular planes p, q may
+    meet within R: q is then a partner of p (partners[p, k] = q, -1 for none) and p one of
+    q. The fluid fills the quadrant between them (each foot point is on its plane's
+    elements), and sa_wedge's table gives each plane's share. A plane may have two
+    partners if they face each other (a wall strip between two parallel walls); any
+    other meeting within R returns -1."""
     dim = x.shape[1]
     m = elems.shape[0]
     count = 0
@@ -320,7 +347,8 @@ def _separate_planes(x, i, elems, A, B, T, N, group, open_edge, R, zetas, firsts
         if zetas[q] < 0.0:
             return -1
     for p in range(count):
-        partners[p] = -1
+        partners[p, 0] = -1
+        partners[p, 1] = -1
     for p in range(count):
         n1 = N[firsts[p]]
         s1 = zetas[p]
@@ -345,10 +373,8 @@ def _separate_planes(x, i, elems, A, B, T, N, group, open_edge, R, zetas, firsts
             if d2 < R * R:
                 # a right-angled edge within the support (3D): tabulated too (sa_wedge), if
                 # neither plane meets a third one within the support
-                if dim == 3 and abs(c) < 1e-9 and partners[p] < 0 and partners[q] < 0:
-                    partners[p] = q
-                    partners[q] = p
-                else:
+                if not (dim == 3 and abs(c) < 1e-9 and _add_partner(partners, p, q, N, firsts)
+                        and _add_partner(partners, q, p, N, firsts)):
                     return -1
     return count
 
@@ -375,6 +401,23 @@ def _add_beta(i, v, V, N, e, k3, KB, KG):
         for a in range(dim):
             KB[i, a] += k3 * un * un * N[e, a]
         KG[i] -= k3 * un
+
+
+@numba.njit(cache=True)
+def _add_flat_plane(i, e, zeta, weight, v, V, N, tab, R, om, G, M, L, TL, TLn, KB, KG):
+    """weight x the infinite-plane integrals of element e's plane at distance zeta."""
+    dim = N.shape[1]
+    row = _plane_values(tab, zeta, R)
+    om[i] += weight * row[0]
+    L[i] += weight * row[2]
+    _add_beta(i, v, V, N, e, weight * row[6], KB, KG)
+    for a in range(dim):
+        G[i, a] += weight * row[1] * N[e, a]
+        for b in range(dim):
+            nn = N[e, a] * N[e, b]
+            M[i, a, b] += weight * (row[4] * nn + row[5] * ((1.0 if a == b else 0.0) - nn))
+            TL[i, a, b] += weight * (row[2] * nn)
+            TLn[i, a, b] += weight * (row[3] * nn)
 
 
 @numba.njit(cache=True)
@@ -425,32 +468,26 @@ def _integrals_row(i, x, v, A, B, T, N, PN, lo, inv, dims, off, idx, h, kid, R, 
         return
     zetas = np.empty(MAX_PLANES)
     firsts = np.empty(MAX_PLANES, dtype=np.int64)
-    partners = np.empty(MAX_PLANES, dtype=np.int64)
+    partners = np.empty((MAX_PLANES, 2), dtype=np.int64)
     planes = _separate_planes(x, i, elems, A, B, T, N, group, open_edge, R, zetas, firsts, partners)
     if planes > 0 and wedge.shape[0] == 2:      # no edge table: edges take the quadrature
         for q in range(planes):
-            if partners[q] >= 0:
+            if partners[q, 0] >= 0:
                 planes = -1
     if planes > 0:              # flat walls, solids apart or at right-angled edges: tabulated
         vals = np.empty(9)
         for q in range(planes):
-            if partners[q] >= 0:        # a right-angled edge (sa_wedge)
-                p = partners[q]
-                _add_wedge_plane(i, firsts[q], firsts[p], zetas[q], zetas[p], v, V, N, tab,
-                                 wedge, R, vals, om, G, M, L, TL, TLn, KB, KG)
-                continue
-            row = _plane_values(tab, zetas[q], R)
             e = firsts[q]
-            om[i] += row[0]
-            L[i] += row[2]
-            _add_beta(i, v, V, N, e, row[6], KB, KG)
-            for a in range(dim):
-                G[i, a] += row[1] * N[e, a]
-                for b in range(dim):
-                    nn = N[e, a] * N[e, b]
-                    M[i, a, b] += row[4] * nn + row[5] * ((1.0 if a == b else 0.0) - nn)
-                    TL[i, a, b] += row[2] * nn
-                    TLn[i, a, b] += row[3] * nn
+            if partners[q, 0] < 0:      # flat
+                _add_flat_plane(i, e, zetas[q], 1.0, v, V, N, tab, R, om, G, M, L, TL, TLn, KB, KG)
+                continue
+            for k in range(2):          # right-angled edges (sa_wedge)
+                p = partners[q, k]
+                if p >= 0:
+                    _add_wedge_plane(i, e, firsts[p], zetas[q], zetas[p], v, V, N, tab,
+                                     wedge, R, vals, om, G, M, L, TL, TLn, KB, KG)
+            if partners[q, 1] >= 0:     # a strip: half-plane + half-plane - plane
+                _add_flat_plane(i, e, zetas[q], -1.0, v, V, N, tab, R, om, G, M, L, TL, TLn, KB, KG)
         return
     if dim == 2:
         out = np.zeros((m, 8))
