@@ -3,7 +3,7 @@
     sphkit simulate flushing-2d --out runs/flushing-2d        # ~10 min on one core
     sphkit simulate flushing-3d --out runs/flushing-3d        # ~12 h on one core (resumable)
     python benchmarks/flushing.py --run2d runs/flushing-2d [--run3d runs/flushing-3d] \
-        [--time-steps 2000 --threads 1 2]
+        [--reference2d RUN --reference-label TEXT] [--time-steps 2000 --threads 1 2]
 
 Reads the run files (a 3D run may be partial: ``sphkit simulate ... --resume`` continues
 it) and writes, next to this script (``benchmarks/results/``):
@@ -27,6 +27,7 @@ import argparse
 import json
 import os
 import platform
+import shlex
 import sys
 from pathlib import Path
 
@@ -61,7 +62,7 @@ def summarise(path, label, per_width):
     x0, z0 = bed_profile(path, 0.0)
     x1, z1 = bed_profile(path, float(times[-1]))
     near = (x1 > 0.3) & (x1 < 0.41)
-    return {"label": label, "t": float(times[-1]), "status": attrs.get("status", "running"),
+    return {"label": label, "per_width": per_width, "t": float(times[-1]), "status": attrs.get("status", "running"),
             "steps": steps, "wall_s": wall, "particles": n, "limits": limits,
             "rate": n * steps / wall if wall > 0 else float("nan"),
             "hist": hist, "volume": vol, "balance": mass_balance_error(hist), "states": states,
@@ -97,7 +98,7 @@ def plot(runs, out, run2d):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(figsize=(8, 4.5))
-    colours = {"2D": "C0", "3D": "C3"}
+    colours = {r["label"]: f"C{k}" for k, r in zip((0, 3, 1, 2), runs)}
     for r in runs:
         c = colours[r["label"]]
         ax.step(*r["profile"], where="mid", color=c, lw=2, label=f"{r['label']} bed, t = {r['t']:.3g} s")
@@ -152,10 +153,10 @@ def plot(runs, out, run2d):
     plt.close(fig)
 
 
-def report(runs, command, timings=()):
+def report(runs, command, timings=(), note=""):
     lines = ["# Sediment flushing: 2D and 3D runs", "",
-             f"Machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, one numba thread "
-             "(`NUMBA_NUM_THREADS=1`). Produced by:", "", "```", command, "```", "",
+             f"Machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores. "
+             + (note + " " if note else "") + "Produced by:", "", "```", command, "```", "",
              "| run | t reached [s] | status | particles | steps | dt limit (steps) | wall [s] | particle-steps/s |",
              "|---|---|---|---|---|---|---|---|"]
     for r in runs:
@@ -176,12 +177,23 @@ def report(runs, command, timings=()):
     lines += [""]
     for r in runs:
         hist = r["hist"]
-        sed = hist.get("volume:sediment", np.zeros(1))[-1] / (1.0 if r["label"] == "2D" else THICKNESS)
+        sed = hist.get("volume:sediment", np.zeros(1))[-1] / r["per_width"]
         lines += [f"**{r['label']}** at t = {r['t']:.3g} s: mass balance |M_domain + M_drained - M0|/M0 "
                   f"<= {r['balance']:.1e} over all frames; drained {r['volume'][-1]:.4g} m2/m "
                   f"({r['volume'][-1] / (Q0 * r['t']) - 1:+.1%} against q0 t), of which sediment "
                   f"{sed:.3g} m2/m; grain states {r['states']}; largest bed lowering within 0.11 m "
                   f"of the intake {r['lowering_near_intake'] * 100:.1f} cm.", ""]
+    xs = runs[0]["profile"][0]
+    near = xs[xs > 0.2]
+    lines += ["Bed top (centre of the highest bed grain) per column near the intake at each run's "
+              "last frame [m] (3D: averaged over y):", "",
+              "| run | t [s] | " + " | ".join(f"x = {x:.3f}" for x in near) + " |",
+              "|---|---|" + "---|" * len(near)]
+    for r in runs:
+        x, z = r["profile"]
+        cells = [f"{z[np.argmin(np.abs(x - a))]:.3f}" if np.min(np.abs(x - a)) < 1e-6 else "" for a in near]
+        lines.append(f"| {r['label']} | {r['t']:.3g} | " + " | ".join(cells) + " |")
+    lines.append("")
     if timings:
         lines += ["Timed segments (steps from t = 0 of the built-in scenes, current code; the full "
                   "runs above may predate it). The implied time to 11 s uses the run's own step "
@@ -203,6 +215,9 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--run2d", required=True, help="result folder (or run file) of flushing-2d")
     ap.add_argument("--run3d", help="result folder (or run file) of flushing-3d, may be partial")
+    ap.add_argument("--reference2d", help="a second flushing-2d run to compare with (other numerics)")
+    ap.add_argument("--reference-label", default="2D reference")
+    ap.add_argument("--note", default="", help="a sentence for the header (threads, load)")
     ap.add_argument("--out", default=str(RESULTS))
     ap.add_argument("--time-steps", type=int, default=0, help="also time this many steps per scene")
     ap.add_argument("--time-steps-3d", type=int, default=0, help="steps for flushing-3d (default: a tenth)")
@@ -213,10 +228,12 @@ def main(argv=None):
     runs = [summarise(a.run2d, "2D", 1.0)]
     if a.run3d:
         runs.append(summarise(a.run3d, "3D", THICKNESS))
+    if a.reference2d:
+        runs.append(summarise(a.reference2d, a.reference_label, 1.0))
     plot(runs, out, a.run2d)
     timings = []
     if a.time_steps:
-        full = {"flushing-2d": runs[0], "flushing-3d": runs[1] if len(runs) > 1 else None}
+        full = {"flushing-2d": runs[0], "flushing-3d": runs[1] if a.run3d else None}
         done2d = runs[0]["steps"] if runs[0]["status"] == "completed" else 0
         for scene, r in full.items():
             # without a finished 3D run, the 2D run's step count (same dx, same viscous limit)
@@ -226,8 +243,8 @@ def main(argv=None):
                 n, wall = time_steps(scene, steps, threads)
                 timings.append((scene, threads, n, steps, wall, total))
                 print(scene, threads, n, wall, flush=True)
-    command = "python benchmarks/flushing.py " + " ".join(argv if argv is not None else sys.argv[1:])
-    (out / "FLUSHING.md").write_text(report(runs, command, timings) + "\n")
+    command = "python benchmarks/flushing.py " + shlex.join(argv if argv is not None else sys.argv[1:])
+    (out / "FLUSHING.md").write_text(report(runs, command, timings, a.note) + "\n")
     print((out / "FLUSHING.md").read_text())
 
 

@@ -5,9 +5,11 @@ other work, one of two threads is often descheduled, and a 2-thread evaluation t
 longer than a 1-thread one (measured on the 2-core benchmark machine at load 1.3: 4.36
 against 3.68 ms per step; ``benchmarks/RESULTS.md``). No fixed setting is right for both
 a quiet and a busy machine, so :class:`ThreadTuner` measures instead: every ``period``
-evaluations it times ``window`` evaluations with each candidate thread count and runs the
-next period with the faster one (the median time per evaluation decides, so a neighbour
-list rebuild inside a window does not).
+evaluations it times ``window`` evaluations with each candidate thread count, taking the
+candidates in rounds forwards and backwards (1, 2, 2, 1, ...), and runs the next period
+with the faster one (the median time per evaluation decides, so a neighbour list rebuild
+inside a window does not). Not in blocks (1, 1, 1, 2, 2, 2): then a load that rose during
+the trials was charged to the later candidate (tests/test_threads.py).
 
 The results do not depend on the thread count: every parallel loop writes only its own
 rows, so a run is bit-identical whatever the tuner picks (and a resumed run repeats an
@@ -26,8 +28,8 @@ import numba
 
 
 class ThreadTuner:
-    """Alternates between measuring and running: ``window`` timed evaluations per candidate,
-    then ``period`` evaluations with the fastest candidate. The first ``warmup``
+    """Alternates between measuring and running: ``window`` timed evaluations per candidate
+    (interleaved), then ``period`` evaluations with the fastest candidate. The first ``warmup``
     evaluations (compilation, cache loading) are not timed."""
 
     def __init__(self, candidates: tuple[int, ...], period: int = 400, window: int = 6,
@@ -50,9 +52,15 @@ class ThreadTuner:
         return cls((1, top))
 
     def _threads_for(self, k: int) -> int:
-        """Thread count for the k-th evaluation of the current cycle."""
-        trial = k // self.window
-        return self.candidates[trial] if trial < len(self.candidates) else self.choice
+        """Thread count for the k-th evaluation of the current cycle: during the trials the
+        candidates in rounds, forwards and backwards in turn (1, 2, 2, 1, 1, 2, ...), so
+        that a load that changes steadily while they run weighs on every candidate alike;
+        then the choice."""
+        c = len(self.candidates)
+        if k < c * self.window:
+            r, j = divmod(k, c)
+            return self.candidates[j if r % 2 == 0 else c - 1 - j]
+        return self.choice
 
     def _position(self) -> int:
         """Where the current evaluation is in the measure-then-run cycle (-1: warm-up)."""

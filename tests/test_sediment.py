@@ -480,7 +480,7 @@ def test_flushing_2d_scene_counts_and_plan():
 
 
 def test_flushing_2d_smoke():
-    """300 steps (14 ms of flow) of the paper's case: finite, nothing through the walls,
+    """300 steps (29 ms of flow) of the paper's case: finite, nothing through the walls,
     water leaving through the outlet, mass balance to round-off."""
     from sphkit.scene import load_scene
     sim = Simulation(load_scene("flushing-2d"))
@@ -491,6 +491,8 @@ def test_flushing_2d_smoke():
     assert abs(o.mass_in_domain() + o.drained_mass() - o.initial_mass) < 1e-13 * o.initial_mass
     assert np.isfinite(sim.F.p).all() and np.isfinite(sim.F.v).all()
     assert sim.sediment.counts()["eroded"] > 0         # the outflow starts eroding the bed
+    # the eroded grains' viscosity is implicit (sphkit.implicit): the sound speed sets dt
+    assert sim.diag.dominant_limit == "cfl" and sim.implicit.max_iterations_seen > 0
 
 
 def test_flushing_3d_scene_counts():
@@ -517,7 +519,7 @@ def test_flushing_3d_smoke():
 
 @pytest.mark.slow
 def test_flushing_2d_to_11_s(tmp_path):
-    """The whole run (~2.4e5 steps, about 35 min on one core): it completes, the mass
+    """The whole run (1.1e5 steps, about 10 min on one core): it completes, the mass
     balance closes, water and sediment left through the outlet, the bed profile exists."""
     from sphkit.scene import load_scene
     summary = Runner(load_scene("flushing-2d"), tmp_path).run()

@@ -33,12 +33,12 @@ def test_tuner_keeps_the_faster_count_and_re_measures():
     tuner = ThreadTuner((1, 2), period=10, window=2, warmup=1, clock=m.clock, apply=m.apply)
     for _ in range(1 + 4 + 10):
         m.evaluate(tuner)
-    assert m.log == [2] + [1, 1, 2, 2] + [1] * 10
+    assert m.log == [2] + [1, 2, 2, 1] + [1] * 10
     assert tuner.choice == 1 and tuner.history == [(4, {1: 1.0, 2: 1.5})]
     m.cost = {1: 1.0, 2: 0.6}                               # the machine became quiet
     for _ in range(4 + 10):
         m.evaluate(tuner)
-    assert m.log[15:] == [1, 1, 2, 2] + [2] * 10
+    assert m.log[15:] == [1, 2, 2, 1] + [2] * 10
     assert tuner.choice == 2
 
 
@@ -49,6 +49,20 @@ def test_median_ignores_one_slow_evaluation():
         if k == 4:                                          # e.g. a neighbour-list rebuild
             m.now += 10.0
         m.evaluate(tuner)
+    assert tuner.choice == 2
+
+
+def test_a_load_rising_during_the_trials_does_not_decide():
+    """2 threads take 0.9 s, 1 thread 1.0 s, while another job's load makes every
+    evaluation 0.3 s slower than the one before. In blocks (1, 1, 1, 2, 2, 2) or simply
+    alternating (1, 2, 1, 2, 1, 2) the 2-thread trials come later and lose; in rounds
+    forwards and backwards (1, 2, 2, 1, 1, 2) they win."""
+    m = FakeMachine({})
+    tuner = ThreadTuner((1, 2), period=5, window=3, warmup=0, clock=m.clock, apply=m.apply)
+    for k in range(6):
+        m.cost = {1: 1.0 + 0.3 * k, 2: 0.9 + 0.3 * k}      # the rising load
+        m.evaluate(tuner)
+    assert m.log == [1, 2, 2, 1, 1, 2]
     assert tuner.choice == 2
 
 
