@@ -536,3 +536,29 @@ def test_flushing_2d_to_11_s(tmp_path):
     # the prescribed discharge: drained volume q0 t within 5 % (start-up of the buffer)
     vol = last[col["bottom-outlet:volume:water"]] + last[col["bottom-outlet:volume:sediment"]]
     assert vol == pytest.approx(7.9e-3 * 11.0, rel=0.05)
+
+
+def test_the_interface_reuses_the_erosion_stage_classification_only_if_unchanged(monkeypatch):
+    """When the Shields test changes no grain, the interface stage reuses the columns and
+    partners just found (same positions); the run is bit-identical to recomputing them."""
+    from sphkit.erosion.bed import SedimentRuntime
+    from sphkit.scene import load_scene
+
+    def run():
+        sim = Simulation(load_scene("flushing-2d"))
+        for _ in range(300):
+            sim.step()
+        assert sim.sediment.counts()["eroded"] > 0          # states did change on the way
+        return sim.F.x.copy(), sim.F.v.copy(), sim.sediment.state.copy()
+
+    reused = run()
+    original = SedimentRuntime.run
+
+    def always_recompute(self, action, F, R):
+        original(self, action, F, R)
+        if action == "erosion":
+            self._classified = False
+
+    monkeypatch.setattr(SedimentRuntime, "run", always_recompute)
+    for a, b in zip(reused, run()):
+        np.testing.assert_array_equal(a, b)

@@ -185,6 +185,7 @@ class SedimentRuntime:
                   else np.zeros(1))
         self.nu_default = model.model.properties.nu_w if model.erodible else 1e-6
         self.profile_rows: list[str] = []       # CSV rows "time,x[,y],z_bed" at frames
+        self._classified = False                 # partners of the current positions known
         # initial states and bed pressure (p of the fluid from its density first)
         sim.update_pressure()
         sim._neighbour_list()
@@ -204,6 +205,9 @@ class SedimentRuntime:
                 # and would block the outlet's buffer
                 moving = (self.state == itf.ERODED) & inside_outlets(self.sim.scene, F.x[: self.n])
                 self._new[moving] = itf.ERODED
+            # no grain changed state: the interface stage (same positions) would find the
+            # same columns, states and partners, so it reuses them
+            self._classified = bool(np.array_equal(self.state, self._new))
             self.state[:] = self._new
         elif action == "interface":
             self._interface(F)
@@ -229,7 +233,9 @@ class SedimentRuntime:
 
     def _interface(self, F):
         n = self.n
-        self._partners(F)
+        if not self._classified:
+            self._partners(F)
+        self._classified = False
         itf.bed_pressure(F.x, F.p, F.rho, self.state, self.col, self.top_bed, self.low_fluid, n,
                          self.g, self.rho_sat, 0.5 * self.sim.scene.dx, self.p_bed)
         scene = self.sim.scene
