@@ -562,3 +562,18 @@ def test_the_interface_reuses_the_erosion_stage_classification_only_if_unchanged
     monkeypatch.setattr(SedimentRuntime, "run", always_recompute)
     for a, b in zip(reused, run()):
         np.testing.assert_array_equal(a, b)
+
+
+def test_bed_grains_at_a_wall_have_their_wall_integrals():
+    """The wall integrals run before the sediment stages, so a grain those erode needs its
+    wall terms from the same evaluation: bed grains get integrals too (drained particles
+    do not). Without them a grain eroded 3.7e-6 m from the back wall of flushing-3d took
+    1678 m/s2 into the wall from its bed pressure and went through (t = 4.858 s)."""
+    from sphkit.erosion import interface as itf
+    from sphkit.scene import load_scene
+    sim = Simulation(load_scene("flushing-2d"))
+    sim.evaluate()
+    n = sim.n_fluid
+    bed = sim.sediment.bed_mask() & (sim.F.x[:n, 0] < 0.01)     # the column at the left wall
+    assert bed.sum() > 10 and (sim.wall.omega[bed] > 0.1).all()
+    assert (sim.sediment.state[bed] != itf.ERODED).all()

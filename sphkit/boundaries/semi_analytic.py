@@ -526,14 +526,14 @@ def _integrals_row(i, x, v, A, B, T, N, PN, lo, inv, dims, off, idx, h, kid, R, 
 @numba.njit(parallel=True, cache=True)
 def _integrals(n, x, v, held, A, B, T, N, PN, lo, inv, dims, off, idx, h, kid, R, order,
                group, open_edge, tab, wedge, V, om, G, M, L, TL, TLn, zeta, uw, KB, KG, nz):
-    """Integrals of every fluid particle; held ones (bed grains, drained particles, whose
-    rates are zeroed anyway) and those whose grid cell lists no element get zeros
-    (omega = 0: no wall terms; zeta = inf). The grain states are
-    those of the previous evaluation (the sediment stages run after the wall integrals),
-    so a grain eroded in this evaluation gets its wall terms from the next one on."""
+    """Integrals of every fluid particle; the skipped ones (``held``: drained particles)
+    and those whose grid cell lists no element get zeros (omega = 0: no wall terms;
+    zeta = inf). Bed grains are not skipped: the sediment stages run after the wall
+    integrals, and a grain they erode needs its wall terms in this evaluation (see
+    SemiAnalyticRuntime.run)."""
     for i in prange(n):
         c = wg.cell_of(x, i, lo, inv, dims)
-        if held[i] or c < 0 or off[c + 1] == off[c]:       # held, or no element near
+        if held[i] or c < 0 or off[c + 1] == off[c]:       # drained, or no element near
             om[i] = 0.0
             L[i] = 0.0
             zeta[i] = np.inf
@@ -825,9 +825,13 @@ class SemiAnalyticRuntime:
     def run(self, action, F, R):
         if action == "integrals":
             self._record_drift(F.x[: self.n])
-            held, _ = self.sim.held_masks()
-            if held is None:
-                held = self._none_held
+            # skipped: drained particles only. Bed grains get their integrals too: one
+            # eroded by the sediment stages of this evaluation (after the integrals) needs
+            # its wall terms at once (flushing-3d, t = 4.858 s: a grain eroded 3.7e-6 m from
+            # the back wall took 1678 m/s2 into it from its bed pressure, 62 kPa, with no
+            # wall pressure against it, and went through; measured by replay)
+            outlets = self.sim.outlets
+            held = outlets.drained if outlets is not None else self._none_held
             self._held = held
             _integrals(self.n, F.x, F.v, held, *self._geo, self.h, self.kid, self.R, self.model.order,
                        self.geometry.group, self.geometry.open_edge, self.table, self.wedge,
