@@ -91,6 +91,15 @@ class NeighbourList:
         """Sorted neighbour indices of particle ``i`` (a view into ``index``)."""
         return self.index[self.offsets[i] : self.offsets[i + 1]]
 
+    def expanded(self, rows: np.ndarray, n: int) -> "NeighbourList":
+        """This list, built over the particles ``rows`` (increasing indices) of a set of
+        ``n``, as a list over all ``n``: the other particles have no neighbour and are
+        nobody's. Neighbours stay sorted ascending (``rows`` is increasing)."""
+        counts = np.zeros(n + 1, np.int64)
+        counts[np.asarray(rows) + 1] = self.counts()
+        return NeighbourList(offsets=np.cumsum(counts),
+                             index=np.asarray(rows, dtype=_index_dtype(n))[self.index])
+
     def pairs(self) -> set[tuple[int, int]]:
         """All directed pairs ``(i, j)`` as a set of Python ints (for tests; O(pairs))."""
         rows = np.repeat(np.arange(len(self), dtype=np.int64), self.counts())

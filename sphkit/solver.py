@@ -185,10 +185,27 @@ class Simulation:
             d2 = np.einsum("ij,ij->i", moved, moved)
             if len(d2) == 0 or d2.max() < (0.5 * SKIN * self.plan.support_radius) ** 2:
                 return self.neighbours
-        self.neighbours = self.search.build(x, (1.0 + SKIN) * self.plan.support_radius)
+        radius = (1.0 + SKIN) * self.plan.support_radius
+        active = self._active_rows()
+        if active is None:
+            self.neighbours = self.search.build(x, radius)
+        else:
+            self.neighbours = self.search.build(x[active], radius).expanded(active, self.n)
         self._x_built = x.copy()
         self.diag.builds += 1
         return self.neighbours
+
+    def _active_rows(self):
+        """Rows in the neighbour search, or None for all: drained particles (m = 0, held
+        where they were drained, so they pile up past the outlet) are left out. In them
+        flushing-2d had ~850 drained particles within a few spacings at 11 s, and the pair
+        loops took 5x longer than at the start (measured)."""
+        outlets = getattr(self, "outlets", None)          # None while being set up
+        if outlets is None or not outlets.drained.any():
+            return None
+        keep = np.ones(self.n, dtype=np.bool_)
+        keep[: self.n_fluid] = ~outlets.drained
+        return np.flatnonzero(keep)
 
     def update_pressure(self):
         """Recompute p, c from rho (stage 1), e.g. before writing a frame."""

@@ -296,3 +296,20 @@ def test_same_result_with_1_and_2_threads(monkeypatch):
             assert_same(results[1][0], results[1][1])
     finally:
         numba.set_num_threads(before)
+
+
+@settings(max_examples=30, deadline=None)
+@given(seed=st.integers(0, 10_000), n=st.integers(1, 120), keep=st.floats(0.0, 1.0))
+def test_a_list_over_some_rows_expands_to_the_whole_set(seed, n, keep):
+    """Built over a subset (drained particles left out) and expanded: the pairs are those
+    of the whole set among the kept rows, the other rows have none."""
+    rng = np.random.default_rng(seed)
+    x = rng.uniform(0.0, 1.0, size=(n, 2))
+    rows = np.flatnonzero(rng.uniform(size=n) < keep)
+    full = AllPairs().build(x, 0.2).pairs()
+    got = CellList().build(x[rows], 0.2).expanded(rows, n)
+    kept = set(rows.tolist())
+    assert len(got) == n
+    assert got.pairs() == {(i, j) for i, j in full if i in kept and j in kept}
+    for i in range(n):
+        assert (np.diff(got.neighbours(i)) > 0).all()
