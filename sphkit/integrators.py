@@ -19,10 +19,13 @@ with k the decay range of the scheme (``diffusion_range``): it is stable on
 dy/dt = -lambda y for lambda dt <= k. Both limits were set for k = 2 (forward Euler, and
 the two-stage midpoint form of ``symplectic``). The one-evaluation ``pec`` is stable
 there only for lambda dt <= 1 (its amplification matrix [[1 - z, z^2/2], [1, -z/2]],
-z = lambda dt, has the eigenvalue -1 at z = 1), so its two limits are halved. Measured
-on flushing-2d with ``pec``: with the full viscous limit a grain shot out at 27 m/s at
-t = 1.27 s; with the halved one a slow grain (0.03 m/s) crept through the right wall below
-the opening at t = 1.63 s. The symplectic run completes the 11 s.
+z = lambda dt, has the eigenvalue -1 at z = 1), so its two limits are halved. The
+flushing scenes, whose step the eroded sediment's viscosity set, therefore took the
+symplectic scheme until that viscosity became implicit (sphkit.implicit); now the CFL
+step rules there and they run on ``pec`` (11 s of flushing-2d in 112,513 steps). The
+earlier ``pec`` failures on flushing-2d (a grain shot out at 27 m/s, a slow one crept
+through the right wall) were held grains keeping their start velocity, see
+:func:`_hold_start`.
 """
 from __future__ import annotations
 
@@ -173,8 +176,9 @@ class PredictEvaluateCorrect(Symplectic):
     the scheme stays second order. The first step (and a step after the state was replaced,
     e.g. on resume without stored rates) evaluates the rates at the current state.
     Its decay range is half that of ``symplectic`` (module docstring), so a run whose step
-    the viscous limit sets (flushing) takes twice the steps and gains nothing; runs at the
-    CFL limit (dam break, tanks, explosions) take the same steps at half the cost."""
+    an explicit viscous limit sets takes twice the steps and gains nothing; runs at the
+    CFL limit (dam break, tanks, explosions, flushing with the implicit sediment
+    viscosity) take the same steps at half the cost."""
 
     name = "pec"
     evaluations = 1

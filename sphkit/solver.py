@@ -197,9 +197,10 @@ class Simulation:
 
     def _active_rows(self):
         """Rows in the neighbour search, or None for all: drained particles (m = 0, held
-        where they were drained, so they pile up past the outlet) are left out. In them
-        flushing-2d had ~850 drained particles within a few spacings at 11 s, and the pair
-        loops took 5x longer than at the start (measured)."""
+        where they were drained, so they pile up past the outlet) are left out. With them,
+        flushing-2d had ~850 drained particles within a few spacings at 11 s, and its pair
+        loops took 5x longer than at the start (measured); without them a step at 11 s
+        costs what one at the start does, and the results are the same bits."""
         outlets = getattr(self, "outlets", None)          # None while being set up
         if outlets is None or not outlets.drained.any():
             return None
