@@ -35,7 +35,6 @@ from dataclasses import dataclass
 
 import numba
 import numpy as np
-from numba import prange
 
 from .kernels import derivative_id, df_by_id
 from .periodic import min_image
