@@ -11,9 +11,11 @@ with the faster one (the median time per evaluation decides, so a neighbour list
 inside a window does not). Not in blocks (1, 1, 1, 2, 2, 2): then a load that rose during
 the trials was charged to the later candidate (tests/test_threads.py).
 
-The results do not depend on the thread count: every parallel loop writes only its own
-rows, so a run is bit-identical whatever the tuner picks (and a resumed run repeats an
-uninterrupted one).
+Every parallel loop writes only its own rows, so the results should not depend on the
+thread count; the dam break of tests/test_threads.py is bit-identical with 1 and 2
+threads. flushing-2d is not even reproducible with 2 threads: two identical runs differed
+by 3e-16 in the positions after 300 steps, while with 1 thread they are bit-identical
+(found at the end of session 5; cause not yet found).
 
 ``NUMBA_NUM_THREADS`` caps the count as usual; with 1 (or ``SPHKIT_THREAD_TUNING=0``, which
 keeps numba's setting) there is nothing to tune.

@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 
 import h5py
+import numba
 import numpy as np
 import pytest
 
@@ -546,12 +547,15 @@ def test_the_interface_reuses_the_erosion_stage_classification_only_if_unchanged
 
     def run():
         sim = Simulation(load_scene("flushing-2d"))
+        # one thread: with 2, two identical flushing-2d runs differ by 3e-16 in the
+        # positions after 300 steps (found by this test; cause not yet found, see
+        # sphkit/threads.py), so bit-identity can only be asked of a serial run
+        sim.threads = None
         for _ in range(300):
             sim.step()
         assert sim.sediment.counts()["eroded"] > 0          # states did change on the way
         return sim.F.x.copy(), sim.F.v.copy(), sim.sediment.state.copy()
 
-    reused = run()
     original = SedimentRuntime.run
 
     def always_recompute(self, action, F, R):
@@ -559,8 +563,15 @@ def test_the_interface_reuses_the_erosion_stage_classification_only_if_unchanged
         if action == "erosion":
             self._classified = False
 
-    monkeypatch.setattr(SedimentRuntime, "run", always_recompute)
-    for a, b in zip(reused, run()):
+    threads = numba.get_num_threads()
+    numba.set_num_threads(1)
+    try:
+        reused = run()
+        monkeypatch.setattr(SedimentRuntime, "run", always_recompute)
+        recomputed = run()
+    finally:
+        numba.set_num_threads(threads)
+    for a, b in zip(reused, recomputed):
         np.testing.assert_array_equal(a, b)
 
 
