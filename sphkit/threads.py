@@ -13,8 +13,9 @@ the trials was charged to the later candidate (tests/test_threads.py).
 
 Every parallel loop writes only its own rows, so the results should not depend on the
 thread count; the dam break of tests/test_threads.py is bit-identical with 1 and 2
-threads. flushing-2d is not even reproducible with 2 threads: two identical runs differed
-by 3e-16 in the positions after 300 steps, while with 1 thread they are bit-identical
+threads. flushing-2d is not always reproducible within one process: two identical runs
+one after the other differed by 3e-16 in the positions after 300 steps (with 2 threads,
+and on a clean CI machine also with 1), while runs in fresh processes agree to the bit
 (found at the end of session 5; cause not yet found).
 
 ``NUMBA_NUM_THREADS`` caps the count as usual; with 1 (or ``SPHKIT_THREAD_TUNING=0``, which

@@ -9,7 +9,6 @@ from __future__ import annotations
 import math
 
 import h5py
-import numba
 import numpy as np
 import pytest
 
@@ -539,40 +538,44 @@ def test_flushing_2d_to_11_s(tmp_path):
     assert vol == pytest.approx(7.9e-3 * 11.0, rel=0.05)
 
 
-def test_the_interface_reuses_the_erosion_stage_classification_only_if_unchanged(monkeypatch):
-    """When the Shields test changes no grain, the interface stage reuses the columns and
-    partners just found (same positions); the run is bit-identical to recomputing them."""
-    from sphkit.erosion.bed import SedimentRuntime
-    from sphkit.scene import load_scene
-
-    def run():
-        sim = Simulation(load_scene("flushing-2d"))
-        # one thread: with 2, two identical flushing-2d runs differ by 3e-16 in the
-        # positions after 300 steps (found by this test; cause not yet found, see
-        # sphkit/threads.py), so bit-identity can only be asked of a serial run
-        sim.threads = None
-        for _ in range(300):
-            sim.step()
-        assert sim.sediment.counts()["eroded"] > 0          # states did change on the way
-        return sim.F.x.copy(), sim.F.v.copy(), sim.sediment.state.copy()
-
+_REUSE_CHILD = """
+import hashlib, sys
+import numpy as np
+from sphkit.erosion.bed import SedimentRuntime
+from sphkit.scene import load_scene
+from sphkit.solver import Simulation
+if sys.argv[1] == "recompute":
     original = SedimentRuntime.run
-
     def always_recompute(self, action, F, R):
         original(self, action, F, R)
         if action == "erosion":
             self._classified = False
+    SedimentRuntime.run = always_recompute
+sim = Simulation(load_scene("flushing-2d"))
+for _ in range(300):
+    sim.step()
+assert sim.sediment.counts()["eroded"] > 0
+h = hashlib.sha256()
+for a in (sim.F.x, sim.F.v, sim.sediment.state):
+    h.update(np.ascontiguousarray(a).tobytes())
+print(h.hexdigest())
+"""
 
-    threads = numba.get_num_threads()
-    numba.set_num_threads(1)
-    try:
-        reused = run()
-        monkeypatch.setattr(SedimentRuntime, "run", always_recompute)
-        recomputed = run()
-    finally:
-        numba.set_num_threads(threads)
-    for a, b in zip(reused, recomputed):
-        np.testing.assert_array_equal(a, b)
+
+def test_the_interface_reuses_the_erosion_stage_classification_only_if_unchanged():
+    """When the Shields test changes no grain, the interface stage reuses the columns and
+    partners just found (same positions); 300 steps of flushing-2d (grains erode on the
+    way) end in the same bits as when they are recomputed. Each run in a fresh serial
+    interpreter: within one process two identical flushing-2d runs differed by 3e-16
+    (found by this test; cause not yet found, see sphkit/threads.py)."""
+    import os
+    import subprocess
+    import sys
+    env = {**os.environ, "NUMBA_NUM_THREADS": "1"}
+    digests = [subprocess.run([sys.executable, "-c", _REUSE_CHILD, mode], env=env, check=True,
+                              capture_output=True, text=True).stdout.split()[-1]
+               for mode in ("reuse", "recompute")]
+    assert digests[0] == digests[1]
 
 
 def test_bed_grains_at_a_wall_have_their_wall_integrals():
