@@ -23,9 +23,9 @@ z = lambda dt, has the eigenvalue -1 at z = 1), so its two limits are halved. Th
 flushing scenes, whose step the eroded sediment's viscosity set, therefore took the
 symplectic scheme until that viscosity became implicit (sphkit.implicit); now the CFL
 step rules there and they run on ``pec`` (11 s of flushing-2d in 112,513 steps). The
+first of them lost a held grain that kept its start velocity (:func:`_hold_start`); the
 earlier ``pec`` failures on flushing-2d (a grain shot out at 27 m/s, a slow one crept
-through the right wall) were held grains keeping their start velocity, see
-:func:`_hold_start`.
+through the right wall) very likely had that cause (not replayed).
 """
 from __future__ import annotations
 
