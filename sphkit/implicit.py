@@ -105,12 +105,8 @@ def _apply(tau, x, start, K, local, Dm, out):
     """out = A x for the unknowns: (A x)_k = ((1 + tau S_k) I + tau B_k) x_k - tau sum_q |K_kq| x_q
     (Dm holds the diagonal blocks)."""
     n, d = x.shape
+    _block_multiply(Dm, x, out)
     for k in range(n):
-        for a in range(d):
-            s = 0.0
-            for b in range(d):
-                s += Dm[k, a, b] * x[k, b]
-            out[k, a] = s
         for p in range(start[k], start[k + 1]):
             q = local[p]
             if q >= 0:
@@ -130,13 +126,14 @@ def _dot(m, a, b):
 
 
 @numba.njit(cache=True)
-def _precondition(D_inv, r, z):
-    for k in range(r.shape[0]):
-        for a in range(r.shape[1]):
+def _block_multiply(blocks, x, out):
+    """out_k = blocks_k x_k (one d x d block per unknown)."""
+    for k in range(x.shape[0]):
+        for a in range(x.shape[1]):
             s = 0.0
-            for b in range(r.shape[1]):
-                s += D_inv[k, a, b] * r[k, b]
-            z[k, a] = s
+            for b in range(x.shape[1]):
+                s += blocks[k, a, b] * x[k, b]
+            out[k, a] = s
 
 
 @numba.njit(cache=True)
@@ -156,7 +153,7 @@ def _conjugate_gradients(tau, x, b, m, start, K, local, Dm, D_inv, tol, max_iter
         for a in range(d):
             r[k, a] = b[k, a] - Ap[k, a]
             bmax = max(bmax, abs(b[k, a]))
-    _precondition(D_inv, r, z)
+    _block_multiply(D_inv, r, z)
     p = z.copy()
     rz = _dot(m, r, z)
     for it in range(1, max_iterations + 1):
@@ -166,7 +163,7 @@ def _conjugate_gradients(tau, x, b, m, start, K, local, Dm, D_inv, tol, max_iter
         alpha = rz / _dot(m, p, Ap)
         x += alpha * p
         r -= alpha * Ap
-        _precondition(D_inv, r, z)
+        _block_multiply(D_inv, r, z)
         rz_new = _dot(m, r, z)
         beta = rz_new / rz
         rz = rz_new
