@@ -205,6 +205,8 @@ def assemble(scene: Scene) -> Plan:
 
     plan.stages.append(MapStage("equation of state", tuple(
         MapItem((k,), EosOp(p.eos, "pressure")) for k, p in enumerate(phases))))
+    if plan.sediment is not None:
+        plan.stages += plan.sediment.erosion_stages()
     if boundary is not None:
         ref = names.index(scene.walls.fluid)
         plan.stages += boundary.stages(wall_phase=nfp, fluid_phases=fluid, eos=phases[ref].eos,
@@ -234,9 +236,7 @@ def assemble(scene: Scene) -> Plan:
         plan.stages.append(MapStage("pressure smoothing", tuple(items)))
 
     if plan.sediment is not None:
-        # after smoothing, which must not change the bed grains' lithostatic pressure;
-        # the wall integrals use the states of the previous evaluation
-        plan.stages += plan.sediment.state_stages()
+        plan.stages += plan.sediment.interface_stages()
 
     rules = []
     for k, a in enumerate(phases):

@@ -69,6 +69,8 @@ class Simulation:
         self.notices: list[str] = list(self.plan.notes)   # repairs, choices: the CLI prints them
         self._build_particles()
         self.wall = self.plan.boundary.bind(self) if self.plan.boundary is not None else None
+        self._fluid_rows = np.arange(self.n_fluid, dtype=np.int64)
+        self._wall_rows = np.arange(self.n_fluid, self.n, dtype=np.int64)
         dim, k = scene.dimension, self.plan.kernel
         self._inv_h = 1.0 / scene.h
         self._wfac = k.sigma(dim) / scene.h**dim
@@ -164,14 +166,25 @@ class Simulation:
             if isinstance(stage, GatherStage):
                 for name in stage.zero:
                     getattr(R, name)[:] = 0.0
-                lo, hi = (0, self.n_fluid) if stage.targets == "fluid" else (self.n_fluid, self.n)
-                fn(lo, hi, nl.offsets, nl.index, F, R, PP, self._inv_h, self._wfac, self._dwfac)
+                fn(self.gather_rows(stage.targets), nl.offsets, nl.index, F, R, PP,
+                   self._inv_h, self._wfac, self._dwfac)
             else:
                 fn(F, R, PP, self.ranges)
         if self.threads is not None:
             self.threads.stop()
         self.diag.evaluations += 1
         self.rates_current = True
+
+    def gather_rows(self, targets: str) -> np.ndarray:
+        """Rows a gather stage computes: the wall particles, or the fluid rows less the
+        held ones (bed grains, drained particles). Their rates are zeroed by the hold
+        stages and a bed grain's pressure is set by the interface stage after the
+        smoothing sums, so their sums would be thrown away; left out, they also leave the
+        threads an even share of the rows with work (a bed is one block of rows)."""
+        if targets != "fluid":
+            return self._wall_rows
+        held, _ = self.held_masks()
+        return self._fluid_rows if held is None else np.flatnonzero(~held)
 
     def _neighbour_list(self):
         """Verlet list: built with radius (1 + SKIN) x support and reused until some

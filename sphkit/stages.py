@@ -24,7 +24,7 @@ class PairRule:
 @dataclass(frozen=True)
 class GatherStage:
     name: str
-    targets: str                 # "fluid" or "walls"
+    targets: str                 # "fluid" (less the held rows: Simulation.gather_rows) or "walls"
     rules: tuple[PairRule, ...]
     zero: tuple[str, ...]        # Rates fields cleared before the stage
 

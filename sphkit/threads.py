@@ -11,12 +11,10 @@ with the faster one (the median time per evaluation decides, so a neighbour list
 inside a window does not). Not in blocks (1, 1, 1, 2, 2, 2): then a load that rose during
 the trials was charged to the later candidate (tests/test_threads.py).
 
-Every parallel loop writes only its own rows, so the results should not depend on the
+Every parallel loop writes only its own rows, so the results do not depend on the
 thread count; the dam break of tests/test_threads.py is bit-identical with 1 and 2
-threads. flushing-2d is not always reproducible within one process: two identical runs
-one after the other differed by 3e-16 in the positions after 300 steps (with 2 threads,
-and on a clean CI machine also with 1), while runs in fresh processes agree to the bit
-(found at the end of session 5; cause not yet found).
+threads, and two identical flushing-2d runs in one process agree to the bit (they did
+not while the per-particle loops had fast-math: sphkit/loops/fused.py, JIT_MAP).
 
 ``NUMBA_NUM_THREADS`` caps the count as usual; with 1 (or ``SPHKIT_THREAD_TUNING=0``, which
 keeps numba's setting) there is nothing to tune.

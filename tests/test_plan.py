@@ -350,8 +350,12 @@ def test_erodible_sediment_stages_and_order():
     plan = _plan(sediment_tank())
     names = [s.name for s in plan.stages]
     k = names.index("balance equations")
-    # after smoothing (which must leave the bed grains' lithostatic pressure alone)
-    assert names[k - 2:k] == ["erosion criterion (Shields)", "sediment interface"]
+    # the erosion test first (before the wall stages: the rows that move are known before
+    # anything is computed for them), the interface after the smoothing (which must leave
+    # the bed grains' lithostatic pressure alone)
+    assert names[1] == "erosion criterion (Shields)"
+    assert names[k - 1] == "sediment interface"
+    assert names.index("pressure smoothing") < k - 1
     assert names[-1] == "bed grains held"
     assert all(isinstance(s, SedimentStage) for s in plan.stages if s.name in SEDIMENT_STAGES)
     assert {"erosion criterion (Shields)", "bed interface (columns)", "bed pressure (lithostatic)",

@@ -538,56 +538,68 @@ def test_flushing_2d_to_11_s(tmp_path):
     assert vol == pytest.approx(7.9e-3 * 11.0, rel=0.05)
 
 
-_REUSE_CHILD = """
-import hashlib, sys
-import numpy as np
-from sphkit.erosion.bed import SedimentRuntime
-from sphkit.scene import load_scene
-from sphkit.solver import Simulation
-if sys.argv[1] == "recompute":
+def test_the_interface_reuses_the_erosion_stage_classification_only_if_unchanged(monkeypatch):
+    """When the Shields test changes no grain, the interface stage reuses the columns and
+    partners just found (same positions); 300 steps of flushing-2d (grains erode on the
+    way) end in the same bits as when they are recomputed."""
+    from sphkit.erosion.bed import SedimentRuntime
+    from sphkit.scene import load_scene
+
+    def run():
+        sim = Simulation(load_scene("flushing-2d"))
+        for _ in range(300):
+            sim.step()
+        assert sim.sediment.counts()["eroded"] > 0
+        return sim.F.x.copy(), sim.F.v.copy(), sim.sediment.state.copy()
+
+    reused = run()
     original = SedimentRuntime.run
+
     def always_recompute(self, action, F, R):
         original(self, action, F, R)
         if action == "erosion":
             self._classified = False
-    SedimentRuntime.run = always_recompute
-sim = Simulation(load_scene("flushing-2d"))
-for _ in range(300):
-    sim.step()
-assert sim.sediment.counts()["eroded"] > 0
-h = hashlib.sha256()
-for a in (sim.F.x, sim.F.v, sim.sediment.state):
-    h.update(np.ascontiguousarray(a).tobytes())
-print(h.hexdigest())
-"""
+    monkeypatch.setattr(SedimentRuntime, "run", always_recompute)
+    for a, b in zip(reused, run()):
+        np.testing.assert_array_equal(a, b)
 
 
-def test_the_interface_reuses_the_erosion_stage_classification_only_if_unchanged():
-    """When the Shields test changes no grain, the interface stage reuses the columns and
-    partners just found (same positions); 300 steps of flushing-2d (grains erode on the
-    way) end in the same bits as when they are recomputed. Each run in a fresh serial
-    interpreter: within one process two identical flushing-2d runs differed by 3e-16
-    (found by this test; cause not yet found, see sphkit/threads.py)."""
-    import os
-    import subprocess
-    import sys
-    env = {**os.environ, "NUMBA_NUM_THREADS": "1"}
-    digests = [subprocess.run([sys.executable, "-c", _REUSE_CHILD, mode], env=env, check=True,
-                              capture_output=True, text=True).stdout.split()[-1]
-               for mode in ("reuse", "recompute")]
-    assert digests[0] == digests[1]
-
-
-def test_bed_grains_at_a_wall_have_their_wall_integrals():
-    """The wall integrals run before the sediment stages, so a grain those erode needs its
-    wall terms from the same evaluation: bed grains get integrals too (drained particles
-    do not). Without them a grain eroded 3.7e-6 m from the back wall of flushing-3d took
-    1678 m/s2 into the wall from its bed pressure and went through (t = 4.858 s)."""
+def test_a_grain_eroded_at_a_wall_gets_its_wall_integrals_at_once():
+    """The erosion stage runs before the wall integrals, so a grain it erodes has its
+    wall terms in the same evaluation, and the held bed grains (whose wall terms would
+    be zeroed) get none. When the integrals came first and skipped bed grains, a grain
+    eroded 3.7e-6 m from the back wall of flushing-3d took 1678 m/s2 into the wall from
+    its bed pressure and went through (t = 4.858 s)."""
     from sphkit.erosion import interface as itf
     from sphkit.scene import load_scene
     sim = Simulation(load_scene("flushing-2d"))
-    sim.evaluate()
     n = sim.n_fluid
-    bed = sim.sediment.bed_mask() & (sim.F.x[:n, 0] < 0.01)     # the column at the left wall
-    assert bed.sum() > 10 and (sim.wall.omega[bed] > 0.1).all()
-    assert (sim.sediment.state[bed] != itf.ERODED).all()
+    x = sim.F.x[:n]
+    stages = [st.name for st in sim.plan.stages]
+    assert stages.index("erosion criterion (Shields)") < stages.index("semi-analytic wall integrals")
+    water = ~sim.sediment.sediment
+    sim.F.v[:n][water & (x[:, 0] < 0.05) & (x[:, 1] < 0.2), 0] = 1.0   # a current over the bed
+    sim.evaluate()
+    at_wall = x[:, 0] < 0.01                                           # the column at the left wall
+    eroded = at_wall & (sim.sediment.state == itf.ERODED)
+    bed = at_wall & sim.sediment.bed_mask()
+    assert eroded.sum() >= 1 and (sim.wall.omega[eroded] > 0.1).all()
+    assert bed.sum() > 10 and (sim.wall.omega[bed] == 0.0).all()
+
+
+def test_held_rows_are_left_out_of_the_pair_sums_without_changing_the_others():
+    """Simulation.gather_rows leaves the bed grains out of the gather stages: the rates
+    of every other particle are bit-identical to an evaluation over all rows, and the
+    held rows' rates are zero (as the hold stage would make them)."""
+    from sphkit.scene import load_scene
+    sims = [Simulation(load_scene("flushing-2d")) for _ in range(2)]
+    everyone = sims[1]._fluid_rows
+    sims[1].gather_rows = lambda targets: everyone
+    for sim in sims:
+        sim.evaluate()
+    held, _ = sims[0].held_masks()
+    assert held.sum() > 500 and len(sims[0].gather_rows("fluid")) == sims[0].n_fluid - held.sum()
+    for name in ("drho", "dv"):
+        a, b = getattr(sims[0].R, name), getattr(sims[1].R, name)
+        assert np.array_equal(a[:len(held)][~held], b[:len(held)][~held]), name
+        assert not a[:len(held)][held].any(), name

@@ -82,3 +82,20 @@ def test_results_do_not_depend_on_the_thread_count():
     numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
     for a, b in zip(*runs):
         np.testing.assert_array_equal(a, b)
+
+
+def test_two_identical_runs_in_one_process_agree_to_the_bit():
+    """The second of two identical simulations in one process ends in the same bits as
+    the first (flushing-2d, 300 steps: held grains, erosion, outlet, walls). They used to
+    differ by 3e-16: a per-particle loop compiled with fast-math rounded differently in
+    its vector body and its scalar fallback, and which one ran depended on where the
+    arrays lay in memory (sphkit/loops/fused.py, JIT_MAP)."""
+    runs = []
+    for _ in range(2):
+        sim = Simulation(load_scene("flushing-2d"))
+        for _ in range(300):
+            sim.step()
+        runs.append((sim.F.x.copy(), sim.F.v.copy(), sim.F.p.copy()))
+    for a, b in zip(*runs):
+        np.testing.assert_array_equal(a, b)
+

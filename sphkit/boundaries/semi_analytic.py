@@ -228,43 +228,52 @@ def _inside_one_plane(x, i, elems, A, B, T, N, group, open_edge, R, others, n_ot
     if zeta < 0.0 or zeta >= R:
         return -1.0
     rd2 = R * R - zeta * zeta
-    f = np.empty(dim)
-    for a in range(dim):
-        f[a] = x[i, a] - zeta * N[e0, a]
+    # the foot point f (scalars: this runs per particle, and array temporaries here cost
+    # a heap allocation each, most of the 3D integrals' time before)
+    f0 = x[i, 0] - zeta * N[e0, 0]
+    f1 = x[i, 1] - zeta * N[e0, 1]
+    f2 = x[i, 2] - zeta * N[e0, 2] if dim == 3 else 0.0
     covered = False
     for k in range(elems.shape[0]):
         e = elems[k]
         if dim == 2:
             ex = B[e, 0] - A[e, 0]
             ey = B[e, 1] - A[e, 1]
-            t = ((f[0] - A[e, 0]) * ex + (f[1] - A[e, 1]) * ey) / (ex * ex + ey * ey)
+            t = ((f0 - A[e, 0]) * ex + (f1 - A[e, 1]) * ey) / (ex * ex + ey * ey)
             if 0.0 <= t <= 1.0:
                 covered = True
             for c in range(2):
                 if open_edge[e, c]:
                     px = A[e, 0] if c == 0 else B[e, 0]
                     py = A[e, 1] if c == 0 else B[e, 1]
-                    if (f[0] - px) ** 2 + (f[1] - py) ** 2 < rd2:
+                    if (f0 - px) ** 2 + (f1 - py) ** 2 < rd2:
                         if not _on_a_plane(A[e] if c == 0 else B[e], others, n_others):
                             return -1.0
         else:
             inside = True
             for c in range(3):
-                p0 = T[e, c]
-                p1 = T[e, (c + 1) % 3]
-                ed = p1 - p0
-                rel = f - p0
+                c1 = (c + 1) % 3
+                ed0 = T[e, c1, 0] - T[e, c, 0]
+                ed1 = T[e, c1, 1] - T[e, c, 1]
+                ed2 = T[e, c1, 2] - T[e, c, 2]
+                rel0 = f0 - T[e, c, 0]
+                rel1 = f1 - T[e, c, 1]
+                rel2 = f2 - T[e, c, 2]
                 # side test: (ed x rel) . n >= 0 for a counter-clockwise triangle about n
-                cx = ed[1] * rel[2] - ed[2] * rel[1]
-                cy = ed[2] * rel[0] - ed[0] * rel[2]
-                cz = ed[0] * rel[1] - ed[1] * rel[0]
+                cx = ed1 * rel2 - ed2 * rel1
+                cy = ed2 * rel0 - ed0 * rel2
+                cz = ed0 * rel1 - ed1 * rel0
                 if cx * N[e, 0] + cy * N[e, 1] + cz * N[e, 2] < 0.0:
                     inside = False
                 if open_edge[e, c]:
-                    t = min(1.0, max(0.0, (rel @ ed) / (ed @ ed)))
-                    d = rel - t * ed
-                    if d @ d < rd2 and not (_on_a_plane(p0, others, n_others)
-                                            and _on_a_plane(p1, others, n_others)):
+                    t = min(1.0, max(0.0, (rel0 * ed0 + rel1 * ed1 + rel2 * ed2)
+                                     / (ed0 * ed0 + ed1 * ed1 + ed2 * ed2)))
+                    d0 = rel0 - t * ed0
+                    d1 = rel1 - t * ed1
+                    d2 = rel2 - t * ed2
+                    if d0 * d0 + d1 * d1 + d2 * d2 < rd2 and not (
+                            _on_a_plane(T[e, c], others, n_others)
+                            and _on_a_plane(T[e, c1], others, n_others)):
                         return -1.0
             if inside:
                 covered = True
@@ -379,13 +388,27 @@ def _separate_planes(x, i, elems, A, B, T, N, group, open_edge, R, zetas, firsts
     return count
 
 
-@numba.njit(cache=True)
-def _plane_values(tab, zeta, R):
-    """Linear interpolation in the infinite-plane table (rows at zeta_k = k R/(n-1))."""
+@numba.njit(cache=True, inline="always")
+def _plane_row(tab, zeta, R):
+    """Row k and weight w of the linear interpolation in the infinite-plane table (rows
+    at zeta_k = k R/(n-1)): a value is (1 - w) tab[k, c] + w tab[k + 1, c]."""
     n = tab.shape[0]
     s = zeta / R * (n - 1)
     k = min(int(s), n - 2)
-    w = s - k
+    return k, s - k
+
+
+@numba.njit(cache=True, inline="always")
+def _plane_value(tab, zeta, R, c):
+    """Column c of the infinite-plane table at zeta (linear interpolation)."""
+    k, w = _plane_row(tab, zeta, R)
+    return (1.0 - w) * tab[k, c] + w * tab[k + 1, c]
+
+
+@numba.njit(cache=True)
+def _plane_values(tab, zeta, R):
+    """Every column of the infinite-plane table at zeta (linear interpolation)."""
+    k, w = _plane_row(tab, zeta, R)
     return (1.0 - w) * tab[k] + w * tab[k + 1]
 
 
@@ -407,17 +430,24 @@ def _add_beta(i, v, V, N, e, k3, KB, KG):
 def _add_flat_plane(i, e, zeta, weight, v, V, N, tab, R, om, G, M, L, TL, TLn, KB, KG):
     """weight x the infinite-plane integrals of element e's plane at distance zeta."""
     dim = N.shape[1]
-    row = _plane_values(tab, zeta, R)
-    om[i] += weight * row[0]
-    L[i] += weight * row[2]
-    _add_beta(i, v, V, N, e, weight * row[6], KB, KG)
+    k, w = _plane_row(tab, zeta, R)
+    r0 = (1.0 - w) * tab[k, 0] + w * tab[k + 1, 0]
+    r1 = (1.0 - w) * tab[k, 1] + w * tab[k + 1, 1]
+    r2 = (1.0 - w) * tab[k, 2] + w * tab[k + 1, 2]
+    r3 = (1.0 - w) * tab[k, 3] + w * tab[k + 1, 3]
+    r4 = (1.0 - w) * tab[k, 4] + w * tab[k + 1, 4]
+    r5 = (1.0 - w) * tab[k, 5] + w * tab[k + 1, 5]
+    r6 = (1.0 - w) * tab[k, 6] + w * tab[k + 1, 6]
+    om[i] += weight * r0
+    L[i] += weight * r2
+    _add_beta(i, v, V, N, e, weight * r6, KB, KG)
     for a in range(dim):
-        G[i, a] += weight * row[1] * N[e, a]
+        G[i, a] += weight * r1 * N[e, a]
         for b in range(dim):
             nn = N[e, a] * N[e, b]
-            M[i, a, b] += weight * (row[4] * nn + row[5] * ((1.0 if a == b else 0.0) - nn))
-            TL[i, a, b] += weight * (row[2] * nn)
-            TLn[i, a, b] += weight * (row[3] * nn)
+            M[i, a, b] += weight * (r4 * nn + r5 * ((1.0 if a == b else 0.0) - nn))
+            TL[i, a, b] += weight * (r2 * nn)
+            TLn[i, a, b] += weight * (r3 * nn)
 
 
 @numba.njit(cache=True)
@@ -427,10 +457,7 @@ def _add_wedge_plane(i, ea, eb, sa, sb, v, V, N, tab, wedge, R, vals, om, G, M, 
     (n_a, n_b, t = n_a x n_b); its beta term as the quadrature path takes it."""
     wedge_values(wedge, sa, sb, R, vals)
     na, nb = N[ea], N[eb]
-    t = np.empty(3)
-    t[0] = na[1] * nb[2] - na[2] * nb[1]
-    t[1] = na[2] * nb[0] - na[0] * nb[2]
-    t[2] = na[0] * nb[1] - na[1] * nb[0]
+    t = (na[1] * nb[2] - na[2] * nb[1], na[2] * nb[0] - na[0] * nb[2], na[0] * nb[1] - na[1] * nb[0])
     om[i] += vals[0]
     L[i] += vals[3]
     for a in range(3):
@@ -440,7 +467,7 @@ def _add_wedge_plane(i, ea, eb, sa, sb, v, V, N, tab, wedge, R, vals, om, G, M, 
             TLn[i, a, b] += vals[4] * na[a] * na[b]
             M[i, a, b] += (vals[5] * na[a] * na[b] + vals[6] * nb[a] * nb[b] + vals[7] * t[a] * t[b]
                            + vals[8] * (na[a] * nb[b] + nb[a] * na[b]))
-    _add_beta(i, v, V, N, ea, vals[4] * _plane_values(tab, sa, R)[7], KB, KG)
+    _add_beta(i, v, V, N, ea, vals[4] * _plane_value(tab, sa, R, 7), KB, KG)
 
 
 @numba.njit(cache=True)
@@ -508,7 +535,7 @@ def _integrals_row(i, x, v, A, B, T, N, PN, lo, inv, dims, off, idx, h, kid, R, 
         for a in range(dim):
             ze += (x[i, a] - (A[e, a] if dim == 2 else T[e, 0, a])) * N[e, a]
         if 0.0 <= ze < R:
-            _add_beta(i, v, V, N, e, lapn * _plane_values(tab, ze, R)[7], KB, KG)
+            _add_beta(i, v, V, N, e, lapn * _plane_value(tab, ze, R, 7), KB, KG)
         q = 3 + dim
         for a in range(dim):
             for b in range(a, dim):
@@ -526,14 +553,12 @@ def _integrals_row(i, x, v, A, B, T, N, PN, lo, inv, dims, off, idx, h, kid, R, 
 @numba.njit(parallel=True, cache=True)
 def _integrals(n, x, v, held, A, B, T, N, PN, lo, inv, dims, off, idx, h, kid, R, order,
                group, open_edge, tab, wedge, V, om, G, M, L, TL, TLn, zeta, uw, KB, KG, nz):
-    """Integrals of every fluid particle; the skipped ones (``held``: drained particles)
-    and those whose grid cell lists no element get zeros (omega = 0: no wall terms;
-    zeta = inf). Bed grains are not skipped: the sediment stages run after the wall
-    integrals, and a grain they erode needs its wall terms in this evaluation (see
-    SemiAnalyticRuntime.run)."""
+    """Integrals of every fluid particle; the skipped ones (``held``: bed grains and
+    drained particles, SemiAnalyticRuntime.run) and those whose grid cell lists no
+    element get zeros (omega = 0: no wall terms; zeta = inf)."""
     for i in prange(n):
         c = wg.cell_of(x, i, lo, inv, dims)
-        if held[i] or c < 0 or off[c + 1] == off[c]:       # drained, or no element near
+        if held[i] or c < 0 or off[c + 1] == off[c]:       # held, or no element near
             om[i] = 0.0
             L[i] = 0.0
             zeta[i] = np.inf
@@ -825,15 +850,15 @@ class SemiAnalyticRuntime:
     def run(self, action, F, R):
         if action == "integrals":
             self._record_drift(F.x[: self.n])
-            # skipped: drained particles only. Bed grains get their integrals too: one
-            # eroded by the sediment stages of this evaluation (after the integrals) needs
-            # its wall terms at once (flushing-3d, t = 4.858 s: a grain eroded 3.7e-6 m from
+            # skipped: the held rows (bed grains, drained particles), whose wall terms
+            # would be zeroed. The erosion stage runs before this one, so a grain it erodes
+            # gets its wall terms at once (flushing-3d, t = 4.858 s, when the erosion came
+            # after the integrals and skipped grains got none: a grain eroded 3.7e-6 m from
             # the back wall took 1678 m/s2 into it from its bed pressure, 62 kPa, with no
             # wall pressure against it, and went through; measured by replay)
-            outlets = self.sim.outlets
-            held = outlets.drained if outlets is not None else self._none_held
-            self._held = held
-            _integrals(self.n, F.x, F.v, held, *self._geo, self.h, self.kid, self.R, self.model.order,
+            held, _ = self.sim.held_masks()
+            self._held = self._none_held if held is None else held
+            _integrals(self.n, F.x, F.v, self._held, *self._geo, self.h, self.kid, self.R, self.model.order,
                        self.geometry.group, self.geometry.open_edge, self.table, self.wedge,
                        np.ascontiguousarray(self.geometry.V), self.omega, self.G, self.M, self.L,
                        self.TL, self.TLn, self.zeta, self.uw, self.KB, self.KG, self.nz)

@@ -33,6 +33,8 @@ from pathlib import Path
 import numba
 import numpy as np
 
+from ..vec import add, dot, scale, sub
+
 from ..scene.errors import SceneError
 
 
@@ -410,52 +412,49 @@ def _closest_segment(px, py, A, B, PN, e):
 
 @numba.njit(cache=True)
 def _closest_point_triangle(p, T, e):
-    """Closest point q of triangle e to point p and its feature k (0-2 vertices, 3-5
-    edges, 6 face: the index into PN) (Ericson 2005, 5.1.5 regions)."""
-    a = T[e, 0]
-    b = T[e, 1]
-    c = T[e, 2]
-    ab = b - a
-    ac = c - a
-    ap = p - a
-    d1 = ab @ ap
-    d2 = ac @ ap
+    """Closest point q of triangle e to point p (3-tuple) and its feature k (0-2
+    vertices, 3-5 edges, 6 face: the index into PN) (Ericson 2005, 5.1.5 regions).
+    Tuples throughout: this runs for every particle and near element at every step."""
+    a = (T[e, 0, 0], T[e, 0, 1], T[e, 0, 2])
+    b = (T[e, 1, 0], T[e, 1, 1], T[e, 1, 2])
+    c = (T[e, 2, 0], T[e, 2, 1], T[e, 2, 2])
+    ab = sub(b, a)
+    ac = sub(c, a)
+    ap = sub(p, a)
+    d1 = dot(ab, ap)
+    d2 = dot(ac, ap)
     if d1 <= 0.0 and d2 <= 0.0:
-        q, k = a, 0
-    else:
-        bp = p - b
-        d3 = ab @ bp
-        d4 = ac @ bp
-        if d3 >= 0.0 and d4 <= d3:
-            q, k = b, 1
-        else:
-            cp = p - c
-            d5 = ab @ cp
-            d6 = ac @ cp
-            vc = d1 * d4 - d3 * d2
-            vb = d5 * d2 - d1 * d6
-            va = d3 * d6 - d5 * d4
-            if d6 >= 0.0 and d5 <= d6:
-                q, k = c, 2
-            elif vc <= 0.0 and d1 >= 0.0 and d3 <= 0.0:
-                q, k = a + d1 / (d1 - d3) * ab, 3
-            elif vb <= 0.0 and d2 >= 0.0 and d6 <= 0.0:
-                q, k = a + d2 / (d2 - d6) * ac, 5
-            elif va <= 0.0 and (d4 - d3) >= 0.0 and (d5 - d6) >= 0.0:
-                q, k = b + (d4 - d3) / ((d4 - d3) + (d5 - d6)) * (c - b), 4
-            else:
-                den = 1.0 / (va + vb + vc)
-                q, k = a + ab * (vb * den) + ac * (vc * den), 6
-    return q, k
+        return a, 0
+    bp = sub(p, b)
+    d3 = dot(ab, bp)
+    d4 = dot(ac, bp)
+    if d3 >= 0.0 and d4 <= d3:
+        return b, 1
+    cp = sub(p, c)
+    d5 = dot(ab, cp)
+    d6 = dot(ac, cp)
+    vc = d1 * d4 - d3 * d2
+    vb = d5 * d2 - d1 * d6
+    va = d3 * d6 - d5 * d4
+    if d6 >= 0.0 and d5 <= d6:
+        return c, 2
+    if vc <= 0.0 and d1 >= 0.0 and d3 <= 0.0:
+        return add(a, scale(d1 / (d1 - d3), ab)), 3
+    if vb <= 0.0 and d2 >= 0.0 and d6 <= 0.0:
+        return add(a, scale(d2 / (d2 - d6), ac)), 5
+    if va <= 0.0 and (d4 - d3) >= 0.0 and (d5 - d6) >= 0.0:
+        return add(b, scale((d4 - d3) / ((d4 - d3) + (d5 - d6)), sub(c, b))), 4
+    den = 1.0 / (va + vb + vc)
+    return add(a, add(scale(vb * den, ab), scale(vc * den, ac))), 6
 
 
 @numba.njit(cache=True)
 def _closest_triangle(p, T, PN, e):
-    """(distance, signed distance) from point p to triangle e."""
+    """(distance, signed distance) from point p (3-tuple) to triangle e."""
     q, k = _closest_point_triangle(p, T, e)
-    dv = p - q
-    dist = math.sqrt(dv @ dv)
-    s = dv @ PN[e, k]
+    dv = sub(p, q)
+    dist = math.sqrt(dot(dv, dv))
+    s = dv[0] * PN[e, k, 0] + dv[1] * PN[e, k, 1] + dv[2] * PN[e, k, 2]
     return dist, (dist if s >= 0.0 else -dist)
 
 
@@ -465,7 +464,7 @@ def closest(x, i, A, B, T, PN, e):
     in 3D)."""
     if x.shape[1] == 2:
         return _closest_segment(x[i, 0], x[i, 1], A, B, PN, e)
-    return _closest_triangle(x[i].copy(), T, PN, e)
+    return _closest_triangle((x[i, 0], x[i, 1], x[i, 2]), T, PN, e)
 
 
 @numba.njit(cache=True)
@@ -479,7 +478,7 @@ def distance_gradient(x, i, A, B, T, PN, e, out):
         d0, d1, d2 = x[i, 0] - cx, x[i, 1] - cy, 0.0
         n0, n1, n2 = nx, ny, 0.0
     else:
-        q, k = _closest_point_triangle(x[i].copy(), T, e)
+        q, k = _closest_point_triangle((x[i, 0], x[i, 1], x[i, 2]), T, e)
         d0, d1, d2 = x[i, 0] - q[0], x[i, 1] - q[1], x[i, 2] - q[2]
         n0, n1, n2 = PN[e, k, 0], PN[e, k, 1], PN[e, k, 2]
     dist = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)

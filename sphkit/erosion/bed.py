@@ -108,14 +108,19 @@ class SedimentBed:
         return ShieldsCriterion(curve=m.curve, d50=s.d50, ks=s.ks, rho_grain=s.rho_grain,
                                 phi_deg=s.angle_of_repose_deg, slope=m.slope, log_law=self.log_law)
 
-    def state_stages(self):
-        """Stages before the balance equations."""
-        out = []
-        if self.erodible:
-            out.append(SedimentStage("erosion criterion (Shields)", "erosion", (self.criterion_term(),)))
-        out.append(SedimentStage("sediment interface", "interface",
-                                 (BedInterface(width=self.width, tolerance=self.tolerance), BedPressure())))
-        return out
+    def erosion_stages(self):
+        """Stages before the wall integrals: which grains move in this evaluation is
+        decided first, so that the wall integrals and the pair sums are computed for the
+        moving particles only (a grain eroded here gets its wall terms at once)."""
+        if not self.erodible:
+            return []
+        return [SedimentStage("erosion criterion (Shields)", "erosion", (self.criterion_term(),))]
+
+    def interface_stages(self):
+        """Stages after the pressure smoothing (which must not change the bed grains'
+        lithostatic pressure) and before the balance equations."""
+        return [SedimentStage("sediment interface", "interface",
+                              (BedInterface(width=self.width, tolerance=self.tolerance), BedPressure()))]
 
     def hold_stages(self):
         """Stages after every rate."""
