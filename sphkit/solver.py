@@ -69,6 +69,8 @@ class Simulation:
         self.notices: list[str] = list(self.plan.notes)   # repairs, choices: the CLI prints them
         self._build_particles()
         self.wall = self.plan.boundary.bind(self) if self.plan.boundary is not None else None
+        self._period = (np.zeros(scene.dimension) if self.box is None
+                        else np.asarray(self.box.period, dtype=np.float64))
         self._fluid_rows = np.arange(self.n_fluid, dtype=np.int64)
         self._wall_rows = np.arange(self.n_fluid, self.n, dtype=np.int64)
         dim, k = scene.dimension, self.plan.kernel
@@ -192,11 +194,7 @@ class Simulation:
         support can be missing (pairs beyond it have W = 0 and are skipped)."""
         x = self.F.x
         if self.neighbours is not None:
-            moved = x - self._x_built
-            if self.box is not None:       # a particle that crossed a seam moved little
-                moved = self.box.min_image(moved)
-            d2 = np.einsum("ij,ij->i", moved, moved)
-            if len(d2) == 0 or d2.max() < (0.5 * SKIN * self.plan.support_radius) ** 2:
+            if steps.max_moved2(x, self._x_built, self._period) < (0.5 * SKIN * self.plan.support_radius) ** 2:
                 return self.neighbours
         radius = (1.0 + SKIN) * self.plan.support_radius
         active = self._active_rows()

@@ -176,17 +176,17 @@ class SAWallPressureSums(Term):
 
 # ---- numba: integrals ------------------------------------------------------------------
 @numba.njit(cache=True)
-def _near_elements(x, i, geom_A, geom_B, geom_T, PN, dim, lo, inv, dims, off, idx, R):
-    """Elements within R of particle i, the signed distance to the nearest one and its
+def _near_elements_into(x, i, geom_A, geom_B, geom_T, PN, dim, lo, inv, dims, off, idx, R, buf):
+    """The elements within R of particle i into buf[:m] (buf at least as long as the
+    longest cell list); returns m, the signed distance to the nearest element and its
     index (-1 if none)."""
     c = wg.cell_of(x, i, lo, inv, dims)
     if c < 0:
-        return np.empty(0, dtype=np.int64), np.inf, -1
+        return 0, np.inf, -1
     m = 0
     best = np.inf
     near = np.inf
     nearest = -1
-    buf = np.empty(off[c + 1] - off[c], dtype=np.int64)
     for jj in range(off[c], off[c + 1]):
         e = idx[jj]
         d, s = wg.closest(x, i, geom_A, geom_B, geom_T, PN, e)
@@ -195,6 +195,16 @@ def _near_elements(x, i, geom_A, geom_B, geom_T, PN, dim, lo, inv, dims, off, id
             m += 1
         if d < best:
             best, near, nearest = d, s, e
+    return m, near, nearest
+
+
+@numba.njit(cache=True)
+def _near_elements(x, i, geom_A, geom_B, geom_T, PN, dim, lo, inv, dims, off, idx, R):
+    """Elements within R of particle i, the signed distance to the nearest one and its
+    index (-1 if none)."""
+    buf = np.empty(max(idx.shape[0], 1), dtype=np.int64)
+    m, near, nearest = _near_elements_into(x, i, geom_A, geom_B, geom_T, PN, dim, lo, inv, dims,
+                                           off, idx, R, buf)
     return buf[:m], near, nearest
 
 
@@ -280,7 +290,8 @@ def _inside_one_plane(x, i, elems, A, B, T, N, group, open_edge, R, others, n_ot
     return zeta if covered else -1.0
 
 
-MAX_PLANES = 4      # separate planes summed from the table (e.g. the two faces of a slab)
+MAX_PLANES = 4      # separate planes summed from the table (e.g. the two faces of a slab);
+                    # also the row length of _integrals' float work array
 
 
 @numba.njit(cache=True)
@@ -302,6 +313,15 @@ def _add_partner(partners, p, q, N, firsts):
 
 @numba.njit(cache=True)
 def _separate_planes(x, i, elems, A, B, T, N, group, open_edge, R, zetas, firsts, partners):
+    """:func:`_separate_planes_into` with its work arrays allocated here."""
+    return _separate_planes_into(x, i, elems, A, B, T, N, group, open_edge, R, zetas, firsts,
+                                 partners, np.empty(elems.shape[0], dtype=np.int64),
+                                 np.empty((MAX_PLANES, 4)), np.empty((MAX_PLANES, 4)))
+
+
+@numba.njit(cache=True)
+def _separate_planes_into(x, i, elems, A, B, T, N, group, open_edge, R, zetas, firsts, partners,
+                          sub, planes, others):
     """How many planes (lines in 2D) the near elements lie on, if the table can be summed
     over them: each plane's part of the support is covered by its elements (as in
     :func:`_inside_one_plane`) and the solid half-spaces behind any two planes do not meet
@@ -317,7 +337,8 @@ def _separate_planes(x, i, elems, A, B, T, N, group, open_edge, R, zetas, firsts
     q. The fluid fills the quadrant between them (each foot point is on its plane's
     elements), and sa_wedge's table gives each plane's share. A plane may have two
     partners if they face each other (a wall strip between two parallel walls); any
-    other meeting within R returns -1."""
+    other meeting within R returns -1. Work arrays: sub (at least len(elems)), planes
+    and others (MAX_PLANES, 4)."""
     dim = x.shape[1]
     m = elems.shape[0]
     count = 0
@@ -332,15 +353,12 @@ def _separate_planes(x, i, elems, A, B, T, N, group, open_edge, R, zetas, firsts
                 return -1
             firsts[count] = elems[k]
             count += 1
-    sub = np.empty(m, dtype=np.int64)
-    planes = np.empty((count, 4))              # normal, offset of each plane
-    for q in range(count):
+    for q in range(count):                     # normal, offset of each plane
         e = firsts[q]
         planes[q, 3] = 0.0
         for a in range(dim):
             planes[q, a] = N[e, a]
             planes[q, 3] += N[e, a] * (A[e, a] if dim == 2 else T[e, 0, a])
-    others = np.empty((count, 4))
     for q in range(count):
         ns = 0
         for k in range(m):
@@ -472,7 +490,11 @@ def _add_wedge_plane(i, ea, eb, sa, sb, v, V, N, tab, wedge, R, vals, om, G, M, 
 
 @numba.njit(cache=True)
 def _integrals_row(i, x, v, A, B, T, N, PN, lo, inv, dims, off, idx, h, kid, R, order,
-                   group, open_edge, tab, wedge, V, om, G, M, L, TL, TLn, zeta, uw, KB, KG, nz):
+                   group, open_edge, tab, wedge, V, om, G, M, L, TL, TLn, zeta, uw, KB, KG, nz,
+                   work, iwork):
+    """The integrals of row i. Work arrays of the calling thread (no allocation per row
+    on the tabulated path): work (2 MAX_PLANES + 1, 4) floats, iwork (3, >= the longest
+    cell list) integers."""
     dim = x.shape[1]
     om[i] = 0.0
     L[i] = 0.0
@@ -484,19 +506,22 @@ def _integrals_row(i, x, v, A, B, T, N, PN, lo, inv, dims, off, idx, h, kid, R, 
             M[i, a, b] = 0.0
             TL[i, a, b] = 0.0
             TLn[i, a, b] = 0.0
-    elems, zeta[i], nearest = _near_elements(x, i, A, B, T, PN, dim, lo, inv, dims, off, idx, R)
+    m, zeta[i], nearest = _near_elements_into(x, i, A, B, T, PN, dim, lo, inv, dims, off, idx, R,
+                                              iwork[0])
+    elems = iwork[0, :m]
     for a in range(dim):
         uw[i, a] = V[nearest, a] if nearest >= 0 else 0.0
         nz[i, a] = 0.0
     if nearest >= 0:
         wg.distance_gradient(x, i, A, B, T, PN, nearest, nz[i])
-    m = elems.shape[0]
     if m == 0:
         return
-    zetas = np.empty(MAX_PLANES)
-    firsts = np.empty(MAX_PLANES, dtype=np.int64)
-    partners = np.empty((MAX_PLANES, 2), dtype=np.int64)
-    planes = _separate_planes(x, i, elems, A, B, T, N, group, open_edge, R, zetas, firsts, partners)
+    zetas = work[2 * MAX_PLANES]
+    firsts = iwork[1, :MAX_PLANES]
+    partners = iwork[2, : 2 * MAX_PLANES].reshape((MAX_PLANES, 2))
+    planes = _separate_planes_into(x, i, elems, A, B, T, N, group, open_edge, R, zetas, firsts,
+                                   partners, iwork[1, MAX_PLANES:], work[:MAX_PLANES],
+                                   work[MAX_PLANES: 2 * MAX_PLANES])
     if planes > 0 and wedge.shape[0] == 2:      # no edge table: edges take the quadrature
         for q in range(planes):
             if partners[q, 0] >= 0:
@@ -552,27 +577,39 @@ def _integrals_row(i, x, v, A, B, T, N, PN, lo, inv, dims, off, idx, h, kid, R, 
 
 @numba.njit(parallel=True, cache=True)
 def _integrals(n, x, v, held, A, B, T, N, PN, lo, inv, dims, off, idx, h, kid, R, order,
-               group, open_edge, tab, wedge, V, om, G, M, L, TL, TLn, zeta, uw, KB, KG, nz):
+               group, open_edge, tab, wedge, V, om, G, M, L, TL, TLn, zeta, uw, KB, KG, nz,
+               chunks):
     """Integrals of every fluid particle; the skipped ones (``held``: bed grains and
     drained particles, SemiAnalyticRuntime.run) and those whose grid cell lists no
-    element get zeros (omega = 0: no wall terms; zeta = inf)."""
-    for i in prange(n):
-        c = wg.cell_of(x, i, lo, inv, dims)
-        if held[i] or c < 0 or off[c + 1] == off[c]:       # held, or no element near
-            om[i] = 0.0
-            L[i] = 0.0
-            zeta[i] = np.inf
-            G[i, :] = 0.0
-            M[i, :, :] = 0.0
-            TL[i, :, :] = 0.0
-            TLn[i, :, :] = 0.0
-            uw[i, :] = 0.0
-            KB[i, :] = 0.0
-            KG[i] = 0.0
-            nz[i, :] = 0.0
-            continue
-        _integrals_row(i, x, v, A, B, T, N, PN, lo, inv, dims, off, idx, h, kid, R, order,
-                       group, open_edge, tab, wedge, V, om, G, M, L, TL, TLn, zeta, uw, KB, KG, nz)
+    element get zeros (omega = 0: no wall terms; zeta = inf). The rows are taken in
+    ``chunks`` blocks, each with its own work arrays."""
+    longest = 1
+    for c in range(off.shape[0] - 1):
+        longest = max(longest, off[c + 1] - off[c])
+    chunks = min(n, chunks)
+    for chunk in prange(chunks):
+        work = np.empty((2 * MAX_PLANES + 1, 4))          # planes, others; zetas (last row)
+        iwork = np.empty((3, MAX_PLANES + max(longest, 2 * MAX_PLANES)), dtype=np.int64)
+        for i in range(chunk * n // chunks, (chunk + 1) * n // chunks):
+            c = wg.cell_of(x, i, lo, inv, dims)
+            if held[i] or c < 0 or off[c + 1] == off[c]:       # held, or no element near
+                if om[i] == 0.0 and zeta[i] == np.inf:
+                    continue        # cleared before (only this loop writes these rows)
+                om[i] = 0.0
+                L[i] = 0.0
+                zeta[i] = np.inf
+                G[i, :] = 0.0
+                M[i, :, :] = 0.0
+                TL[i, :, :] = 0.0
+                TLn[i, :, :] = 0.0
+                uw[i, :] = 0.0
+                KB[i, :] = 0.0
+                KG[i] = 0.0
+                nz[i, :] = 0.0
+                continue
+            _integrals_row(i, x, v, A, B, T, N, PN, lo, inv, dims, off, idx, h, kid, R, order,
+                           group, open_edge, tab, wedge, V, om, G, M, L, TL, TLn, zeta, uw, KB,
+                           KG, nz, work, iwork)
 
 
 # ---- numba: rates ------------------------------------------------------------------------
@@ -861,7 +898,8 @@ class SemiAnalyticRuntime:
             _integrals(self.n, F.x, F.v, self._held, *self._geo, self.h, self.kid, self.R, self.model.order,
                        self.geometry.group, self.geometry.open_edge, self.table, self.wedge,
                        np.ascontiguousarray(self.geometry.V), self.omega, self.G, self.M, self.L,
-                       self.TL, self.TLn, self.zeta, self.uw, self.KB, self.KG, self.nz)
+                       self.TL, self.TLn, self.zeta, self.uw, self.KB, self.KG, self.nz,
+                       16 * numba.get_num_threads())
         elif action == "rates":
             de = R.de if len(R.de) else np.zeros(1)
             _rates(self.n, F.v, F.m, F.rho, F.p, F.c, F.phase, F.mu, R.drho, R.dv, de, self.omega,

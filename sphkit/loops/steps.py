@@ -16,8 +16,10 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-__all__ = ["stage", "max_signal", "max_accel2", "max_ratio", "first_non_finite", "inside_box",
-           "outside_box"]
+from ..periodic import min_image
+
+__all__ = ["stage", "max_signal", "max_accel2", "max_ratio", "max_moved2", "first_non_finite",
+           "inside_box", "outside_box"]
 
 
 @njit(cache=True)
@@ -113,6 +115,20 @@ def max_ratio(n, a, b, skip):
         if not (masked and skip[i]):
             best = max(best, a[i] / b[i])
     return best
+
+
+@njit(cache=True)
+def max_moved2(x, x0, period):
+    """max_i |x_i - x0_i|^2 [m2], the difference taken as its minimum image along the
+    periodic axes (period 0: none), so that a particle that crossed a seam moved little."""
+    out = 0.0
+    for i in range(x.shape[0]):
+        d2 = 0.0
+        for a in range(x.shape[1]):
+            t = min_image(x[i, a] - x0[i, a], period[a])
+            d2 += t * t
+        out = max(out, d2)
+    return out
 
 
 @njit(cache=True)
