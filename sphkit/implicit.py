@@ -157,18 +157,31 @@ def _conjugate_gradients(tau, x, b, m, start, K, local, Dm, D_inv, tol, max_iter
     p = z.copy()
     rz = _dot(m, r, z)
     for it in range(1, max_iterations + 1):
-        if np.abs(r).max() <= tol * bmax:
+        if _max_abs(r) <= tol * bmax:
             return it - 1
         _apply(tau, p, start, K, local, Dm, Ap)
         alpha = rz / _dot(m, p, Ap)
-        x += alpha * p
-        r -= alpha * Ap
+        for k in range(n):
+            for a in range(d):
+                x[k, a] += alpha * p[k, a]
+                r[k, a] -= alpha * Ap[k, a]
         _block_multiply(D_inv, r, z)
         rz_new = _dot(m, r, z)
         beta = rz_new / rz
         rz = rz_new
-        p[:] = z + beta * p
-    return max_iterations + 1 if np.abs(r).max() > tol * bmax else max_iterations
+        for k in range(n):
+            for a in range(d):
+                p[k, a] = z[k, a] + beta * p[k, a]
+    return max_iterations + 1 if _max_abs(r) > tol * bmax else max_iterations
+
+
+@numba.njit(cache=True)
+def _max_abs(a):
+    out = 0.0
+    for k in range(a.shape[0]):
+        for c in range(a.shape[1]):
+            out = max(out, abs(a[k, c]))
+    return out
 
 
 @numba.njit(cache=True)
@@ -223,6 +236,52 @@ def _system(tau, rows, start, cols, K, local_of, v, vw, n_fluid, S, rhs, local):
             if local[p] < 0:
                 for a in range(d):
                     rhs[k, a] -= tau * K[p] * (vw[j, a] if j >= n_fluid else v[j, a])
+
+
+@numba.njit(cache=True)
+def _solve(tau, shift, rows, offsets, index, x, v, vw, m, rho, mu, member, n_fluid, R, inv_h,
+           dwfac, eta2, kid, period, local_of, B, uw, tol, max_iterations):
+    """The backward Euler step of :meth:`ImplicitViscosityRuntime.solve` in one call:
+    the pairs, the system (wall blocks B_k, wall velocities uw_k), the preconditioned CG,
+    then v_i <- v_i', x_i += shift (v_i' - v_i). Returns the CG iterations; above
+    max_iterations (no convergence) v and x are left as they were."""
+    k, d = len(rows), v.shape[1]
+    size = 0
+    for q in range(k):
+        size += offsets[rows[q] + 1] - offsets[rows[q]]
+    start = np.empty(k + 1, dtype=np.int64)
+    cols = np.empty(size, dtype=np.int64)
+    K = np.empty(size)
+    p = _pairs(rows, offsets, index, x, m, rho, mu, member, n_fluid, R, inv_h, dwfac, eta2, kid,
+               period, start, cols, K)
+    for q in range(k):
+        local_of[rows[q]] = q
+    S, rhs, local = np.empty(k), np.empty((k, d)), np.empty(p, dtype=np.int64)
+    _system(tau, rows, start, cols, K, local_of, v, vw, n_fluid, S, rhs, local)
+    for q in range(k):
+        local_of[rows[q]] = -1
+    out = np.empty((k, d))
+    m_rows = np.empty(k)
+    for q in range(k):
+        m_rows[q] = m[rows[q]]
+        for a in range(d):
+            out[q, a] = v[rows[q], a]
+            for b in range(d):
+                rhs[q, a] += tau * B[q, a, b] * uw[q, b]
+    Dm = np.empty((k, d, d))
+    D_inv = np.empty((k, d, d))
+    _diagonal_blocks(tau, S, B, Dm, D_inv)
+    iterations = _conjugate_gradients(tau, out, rhs, m_rows, start, K, local, Dm, D_inv, tol,
+                                      max_iterations)
+    if iterations > max_iterations:
+        return iterations
+    for q in range(k):
+        i = rows[q]
+        for a in range(d):
+            change = out[q, a] - v[i, a]
+            v[i, a] = out[q, a]
+            x[i, a] += shift * change
+    return iterations
 
 
 # ---- the runtime ---------------------------------------------------------------------------
@@ -280,38 +339,20 @@ class ImplicitViscosityRuntime:
         if len(rows) == 0 or tau <= 0.0:
             self.iterations = 0
             return 0
-        nl, d, k = sim.neighbours, self.dim, len(rows)
-        size = int((nl.offsets[rows + 1] - nl.offsets[rows]).sum())
-        start = np.empty(k + 1, dtype=np.int64)
-        cols = np.empty(size, dtype=np.int64)
-        K = np.empty(size)
-        p = _pairs(rows, nl.offsets, nl.index, F.x, F.m, F.rho, F.mu, self.member, self.n,
-                   self.support, 1.0 / self.h, self.dwfac, self.eta2, self.kid, self.period,
-                   start, cols, K)
-        cols, K = cols[:p], K[:p]
-        self._local_of[rows] = np.arange(k)
-        S, rhs, local = np.empty(k), np.empty((k, d)), np.empty(p, dtype=np.int64)
-        vw = F.vw if self.wall_particles else F.v
-        _system(tau, rows, start, cols, K, self._local_of, F.v, vw, self.n, S, rhs, local)
-        self._local_of[rows] = -1
-        v0 = F.v[rows]
-        B = np.zeros((k, d, d))
         blocks = getattr(sim.wall, "viscous_blocks", None)
         if blocks is not None:
             B, uw = blocks(rows, F)
-            rhs += tau * np.einsum("kab,kb->ka", B, uw)
-        Dm = np.empty((len(rows), d, d))
-        D_inv = np.empty((len(rows), d, d))
-        _diagonal_blocks(tau, S, B, Dm, D_inv)
-        out = v0.copy()
-        self.iterations = _conjugate_gradients(tau, out, rhs, F.m[rows], start, K, local, Dm, D_inv,
-                                               TOLERANCE, MAX_ITERATIONS)
+        else:
+            B, uw = np.zeros((len(rows), self.dim, self.dim)), np.zeros((len(rows), self.dim))
+        nl = sim.neighbours
+        self.iterations = _solve(tau, shift, rows, nl.offsets, nl.index, F.x, F.v,
+                                 F.vw if self.wall_particles else F.v, F.m, F.rho, F.mu,
+                                 self.member, self.n, self.support, 1.0 / self.h, self.dwfac,
+                                 self.eta2, self.kid, self.period, self._local_of, B, uw,
+                                 TOLERANCE, MAX_ITERATIONS)
         if self.iterations > MAX_ITERATIONS:
             from .solver import SimulationError
             raise SimulationError(f"implicit viscosity: no convergence in {MAX_ITERATIONS} iterations "
                                f"({len(rows)} unknowns, tau = {tau:.3g} s) at t = {sim.t:.6g} s")
         self.max_iterations_seen = max(self.max_iterations_seen, self.iterations)
-        F.v[rows] = out
-        if shift != 0.0:
-            F.x[rows] += shift * (out - v0)
         return self.iterations

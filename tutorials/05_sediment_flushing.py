@@ -205,12 +205,13 @@ print(plan)
 
 # %% [markdown]
 # The plan lists what each rate evaluation does, in order: the equation of state, the
-# wall integrals (held grains need none), the pressure smoothing of the paper's eq. 7 in
-# its wall-aware form (tutorial 3), the grain states (the Shields test, then the
-# interface columns and the lithostatic bed pressure, which the smoothing must not
-# touch), the balance equations with the interface form of the pressure gradient
-# between water and sediment, the wall terms, gravity, and the holds (bed grains and
-# drained particles keep zero rates).
+# Shields test (first, so that the rows that move are known before anything is computed
+# for them), the wall integrals (held grains need none: they are skipped), the pressure
+# smoothing of the paper's eq. 7 in its wall-aware form (tutorial 3), the interface
+# columns and the lithostatic bed pressure (after the smoothing, which must not touch
+# it), the balance equations with the interface form of the pressure gradient between
+# water and sediment (summed over the moving particles only), the wall terms, gravity,
+# and the holds (bed grains and drained particles keep zero rates).
 #
 # ## 5. Run it
 

@@ -688,6 +688,20 @@ def _rates(n, v, m, rho, p, c, phase, mu, drho, dv, de, om, G, M, L, TL, TLn, ze
 
 
 @numba.njit(cache=True)
+def _viscous_blocks(rows, mu, rho, om, L, TL, uw_all, slip, B, uw):
+    """B_k = -4 nu_i (s L_i I + (1 - s) TL_i) and uw_k = u_w,i for i = rows[k]; B_k = 0
+    with no wall within the support (SemiAnalyticRuntime.viscous_blocks)."""
+    d = B.shape[1]
+    for k in range(len(rows)):
+        i = rows[k]
+        f = -4.0 * mu[i] / rho[i] if om[i] > 0.0 else 0.0
+        for a in range(d):
+            uw[k, a] = uw_all[i, a]
+            for b in range(d):
+                B[k, a, b] = f * (slip * L[i] * (1.0 if a == b else 0.0) + (1.0 - slip) * TL[i, a, b])
+
+
+@numba.njit(cache=True)
 def _crossing_candidates(x, x_prev, zeta, held, margin, R, period):
     """Rows that may have reached a wall element since x_prev (SemiAnalyticRuntime.crossings):
     min(|zeta|, R) <= drift + margin (zeta = inf: no element within R), zeta < 0, or held
@@ -913,13 +927,10 @@ class SemiAnalyticRuntime:
         """The wall's laminar term of the given rows as dv_i/dt = -B_i (v_i - u_w,i) for the
         implicit update (sphkit.implicit): B_i = -4 nu_i (s L_i I + (1 - s) TL_i), s = 1
         for no-slip [1/s] (positive semi-definite: L_i and TL_i are <= 0), and u_w,i."""
-        nu = F.mu[rows] / F.rho[rows]
-        eye = np.eye(self.dim)
-        B = -4.0 * nu[:, None, None] * (self.slip * self.L[rows, None, None] * eye
-                                         + (1.0 - self.slip) * self.TL[rows])
-        far = self.omega[rows] <= 0.0            # no wall within the support
-        B[far] = 0.0
-        return B, self.uw[rows]
+        B = np.empty((len(rows), self.dim, self.dim))
+        uw = np.empty((len(rows), self.dim))
+        _viscous_blocks(rows, F.mu, F.rho, self.omega, self.L, self.TL, self.uw, self.slip, B, uw)
+        return B, uw
 
     def max_damping_rate(self, F, skip):
         """Largest rate gamma_i [1/s] over the rows not skipped at which the wall's

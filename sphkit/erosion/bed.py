@@ -4,11 +4,15 @@ A scene with a ``kind = "sediment"`` phase gets, from :func:`sediment_bed`, a
 :class:`SedimentBed` that adds :class:`~sphkit.stages.SedimentStage` s to the plan:
 
 1. ``erosion criterion (Shields)`` (only for an erodible phase, i.e. one with an
-   ``[erosion]`` table): exposed grains whose partner's shear beats the threshold become
-   eroded; eroded grains on the bed whose partner's shear does not are deposited;
-2. ``sediment interface``: columns of side 2h, hidden/exposed/eroded states and partners
-   (:mod:`sphkit.erosion.interface`); every bed (hidden or exposed) grain gets the bed
-   pressure of eq. 13, its density from its equation of state, and velocity zero;
+   ``[erosion]`` table; right after the equation of state, before the wall stages):
+   exposed grains whose partner's shear beats the threshold become eroded; eroded grains
+   on the bed whose partner's shear does not are deposited. From here on the held rows
+   (the bed) are known: the wall integrals and the pair sums leave them out
+   (``Simulation.gather_rows``), and a grain eroded here gets its wall terms at once;
+2. ``sediment interface`` (after the pressure smoothing): columns of side 2h,
+   hidden/exposed/eroded states and partners (:mod:`sphkit.erosion.interface`); every
+   bed (hidden or exposed) grain gets the bed pressure of eq. 13, its density from its
+   equation of state, and velocity zero;
 3. ``bed grains held`` (last stage): d rho/dt, dv/dt (and XSPH) of bed grains set to zero,
    so the integrator keeps their positions: they act as boundary particles for the fluid.
 
