@@ -424,13 +424,6 @@ def _plane_value(tab, zeta, R, c):
 
 
 @numba.njit(cache=True)
-def _plane_values(tab, zeta, R):
-    """Every column of the infinite-plane table at zeta (linear interpolation)."""
-    k, w = _plane_row(tab, zeta, R)
-    return (1.0 - w) * tab[k] + w * tab[k + 1]
-
-
-@numba.njit(cache=True)
 def _add_beta(i, v, V, N, e, k3, KB, KG):
     """KB_i += K3_e min(u_n, 0)^2 n_e and KG_i += K3_e |min(u_n, 0)|, u_n = (v_i - V_e) . n_e
     (sphkit.boundaries.sa_beta)."""
@@ -493,8 +486,9 @@ def _integrals_row(i, x, v, A, B, T, N, PN, lo, inv, dims, off, idx, h, kid, R, 
                    group, open_edge, tab, wedge, V, om, G, M, L, TL, TLn, zeta, uw, KB, KG, nz,
                    work, iwork):
     """The integrals of row i. Work arrays of the calling thread (no allocation per row
-    on the tabulated path): work (2 MAX_PLANES + 1, 4) floats, iwork (3, >= the longest
-    cell list) integers."""
+    on the tabulated path): work (2 MAX_PLANES + 1, 4) floats (planes, others, zetas),
+    iwork (3, MAX_PLANES + max(longest cell list, 2 MAX_PLANES)) integers (near elements;
+    firsts and the per-plane elements; partners)."""
     dim = x.shape[1]
     om[i] = 0.0
     L[i] = 0.0
