@@ -7,10 +7,14 @@ from __future__ import annotations
 
 import os as _os
 
-# Numba's OpenMP layer with a passive wait policy: threads sleep at barriers instead of
-# spinning, so 2 threads on a busy 2-core machine are not slower than 1 (measured, see
-# benchmarks/RESULTS.md). Must be set before numba starts its thread pool.
-_os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
+# Numba's OpenMP layer with OpenMP's own wait policy (threads spin a while at the end of
+# a parallel loop, then sleep). sphkit used to set OMP_WAIT_POLICY=PASSIVE (sleep at
+# once), for a busy machine; on the quiet 2-core machine that made each parallel loop
+# wait ~85 us to wake the other thread (an empty prange: 85 against 1.7 us), and
+# flushing-2d took 3.4-3.5 ms a step on 2 threads against 2.2-2.3 ms without it
+# (session 6, benchmarks/results/FLUSHING.md). On a busy machine the thread tuner
+# (sphkit.threads) falls back to 1 thread when 2 are slower. Set OMP_WAIT_POLICY to
+# override; the layer must be chosen before numba starts its thread pool.
 _os.environ.setdefault("NUMBA_THREADING_LAYER", "omp")
 
 __version__ = "0.1.0"

@@ -575,8 +575,8 @@ def _integrals(n, x, v, held, A, B, T, N, PN, lo, inv, dims, off, idx, h, kid, R
                chunks):
     """Integrals of every fluid particle; the skipped ones (``held``: bed grains and
     drained particles, SemiAnalyticRuntime.run) and those whose grid cell lists no
-    element get zeros (omega = 0: no wall terms; zeta = inf). The rows are taken in
-    ``chunks`` blocks, each with its own work arrays."""
+    element get zeros (omega = 0: no wall terms; zeta = inf). The rows are dealt to
+    ``chunks`` strided sets, each with its own work arrays."""
     longest = 1
     for c in range(off.shape[0] - 1):
         longest = max(longest, off[c + 1] - off[c])
@@ -584,7 +584,9 @@ def _integrals(n, x, v, held, A, B, T, N, PN, lo, inv, dims, off, idx, h, kid, R
     for chunk in prange(chunks):
         work = np.empty((2 * MAX_PLANES + 1, 4))          # planes, others; zetas (last row)
         iwork = np.empty((3, MAX_PLANES + max(longest, 2 * MAX_PLANES)), dtype=np.int64)
-        for i in range(chunk * n // chunks, (chunk + 1) * n // chunks):
+        # strided: the rows near walls are spread over all chunks (contiguous blocks gave
+        # one thread most of them: 2 threads were slower than 1 on flushing-2d)
+        for i in range(chunk, n, chunks):
             c = wg.cell_of(x, i, lo, inv, dims)
             if held[i] or c < 0 or off[c + 1] == off[c]:       # held, or no element near
                 if om[i] == 0.0 and zeta[i] == np.inf:
