@@ -1,7 +1,7 @@
 """Sediment flushing runs, 2D and 3D: profiles, drained volume, mass balance, cost.
 
-    sphkit simulate flushing-2d --out runs/flushing-2d        # ~10 min on one core
-    sphkit simulate flushing-3d --out runs/flushing-3d        # ~12 h on one core (resumable)
+    sphkit simulate flushing-2d --out runs/flushing-2d        # ~7 min on one core, 4.4 on two
+    sphkit simulate flushing-3d --out runs/flushing-3d        # ~80 min on two cores (resumable)
     python benchmarks/flushing.py --run2d runs/flushing-2d [--run3d runs/flushing-3d] \
         [--reference2d RUN --reference-label TEXT] [--time-steps 2000 --threads 1 2]
 

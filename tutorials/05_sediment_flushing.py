@@ -24,7 +24,7 @@
 # `SPHKIT_TUTORIAL_DX` (default 0.02 m) and `SPHKIT_TUTORIAL_TEND` (default 1 s) set the
 # resolution and the simulated time; output goes to `tutorials/output/` (or to
 # `SPHKIT_TUTORIAL_OUT`). The full case (dx = 0.01 m to 11 s) is
-# `sphkit simulate flushing-2d`, about 10 minutes on one core; its results are in
+# `sphkit simulate flushing-2d`, about 7 minutes on one core (4.4 on two); its results are in
 # `benchmarks/results/FLUSHING.md`.
 
 # %%
