@@ -38,6 +38,17 @@ def min_image(t, period):
     return t
 
 
+@njit(inline="always")
+def moved2(x, x0, i, period):
+    """|x_i - x0_i|^2 [m2] with each coordinate difference as its minimum image (a
+    particle that crossed a seam moved little)."""
+    d2 = 0.0
+    for a in range(x.shape[1]):
+        t = min_image(x[i, a] - x0[i, a], period[a])
+        d2 += t * t
+    return d2
+
+
 @dataclass(frozen=True, kw_only=True)
 class PeriodicBox:
     """The domain box [lower, upper] [m] with a flag per axis saying which axes wrap."""

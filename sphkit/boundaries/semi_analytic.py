@@ -102,7 +102,7 @@ import numpy as np
 from numba import prange
 
 from ..outlets import inside_outlets
-from ..periodic import min_image
+from ..periodic import moved2
 from ..stages import WallStage
 from ..terms.smoothing import PressureSmoothingSumHydrostatic, PressureSmoothingWalls
 from ..terms.base import Term
@@ -705,11 +705,7 @@ def _crossing_candidates(x, x_prev, zeta, held, margin, R, period):
     out = np.empty(x.shape[0], dtype=np.int64)
     k = 0
     for i in range(x.shape[0]):
-        d2 = 0.0
-        for a in range(x.shape[1]):
-            t = min_image(x[i, a] - x_prev[i, a], period[a])
-            d2 += t * t
-        drift = np.sqrt(d2)
+        drift = np.sqrt(moved2(x, x_prev, i, period))
         if min(abs(zeta[i]), R) <= drift + margin or zeta[i] < 0.0 or (held[i] and drift > 0.0):
             out[k] = i
             k += 1

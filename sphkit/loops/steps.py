@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from ..periodic import min_image
+from ..periodic import moved2
 
 __all__ = ["stage", "max_signal", "max_accel2", "max_ratio", "max_moved2", "first_non_finite",
            "inside_box", "outside_box"]
@@ -123,11 +123,7 @@ def max_moved2(x, x0, period):
     periodic axes (period 0: none), so that a particle that crossed a seam moved little."""
     out = 0.0
     for i in range(x.shape[0]):
-        d2 = 0.0
-        for a in range(x.shape[1]):
-            t = min_image(x[i, a] - x0[i, a], period[a])
-            d2 += t * t
-        out = max(out, d2)
+        out = max(out, moved2(x, x0, i, period))
     return out
 
 
