@@ -22,7 +22,7 @@ there only for lambda dt <= 1 (its amplification matrix [[1 - z, z^2/2], [1, -z/
 z = lambda dt, has the eigenvalue -1 at z = 1), so its two limits are halved. The
 flushing scenes, whose step the eroded sediment's viscosity set, therefore took the
 symplectic scheme until that viscosity became implicit (sphkit.implicit); now the CFL
-step rules there and they run on ``pec`` (11 s of flushing-2d in 112,432 steps, session 6). The
+step rules there and they run on ``pec`` (11 s of flushing-2d in 112,432 steps). The
 first of them lost a held grain that kept its start velocity (:func:`_hold_start`); the
 earlier ``pec`` failures on flushing-2d (a grain shot out at 27 m/s, a slow one crept
 through the right wall) very likely had that cause (not replayed).
