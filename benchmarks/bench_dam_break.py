@@ -19,9 +19,15 @@ Both caches are redirected: without ``NUMBA_CACHE_DIR`` the numba loops of ``sph
 
 Definitions (the same for sphkit and PySPH):
 
-* particle-steps/s = fluid particles x (steps - 1) / (run wall time - first step), i.e.
-  :attr:`sphkit.runner.RunSummary.particle_steps_per_second` (the first step carries the
-  compilation / cache load);
+* particle-steps/s = fluid particles x (steps - 1) / (time from the end of the first step
+  to the end of the last), from time stamps taken after every step (sphkit: the runner's
+  progress callback; PySPH: a ``post_step`` hook). The first step carries the compilation
+  or cache load, and neither code's set-up is inside the interval. Before 2026-12-14
+  sphkit's figure was :attr:`sphkit.runner.RunSummary.particle_steps_per_second`, whose
+  wall time also counts the set-up and frame 0 (~1 s at dx = 0.03 m, a third of the run);
+  it is still recorded as ``run_particle_steps_per_s``. sphkit writes frames at t = 0
+  and at the end only (``output.dt = t_end``, also for the gauges), like PySPH's run with
+  ``--pfreq 1000000``;
 * time to first step = from the launch of the subprocess (``time.time()`` in the parent
   just before ``Popen``) to the end of the first time step: interpreter start, imports,
   scene and particles, code generation, compilation or cache load, first step;
@@ -183,19 +189,24 @@ def sphkit_worker(a) -> None:
     from sphkit.runner import Runner
     from sphkit.scene import load_scene
     t_import = time.time()
+    # Output as PySPH's run (--pfreq 1000000): frames at t = 0 and t_end only, and no
+    # gauge samples in between.
     sets = [f"numerics.dx={a.dx}", f"numerics.integrator={a.integrator}",
-            f"numerics.t_end={a.t_end}"]
+            f"numerics.t_end={a.t_end}", f"output.dt={a.t_end}", f"output.gauge_dt={a.t_end}"]
     scene = load_scene(SCENE, sets)
     runner = Runner(scene, a.out, t_end=a.t_end, overwrite=True)
     t_setup = time.time()
     first: dict = {}
+    last: dict = {}
 
     class OutOfTime(Exception):
         pass
 
     def progress(t, t_end, steps, dt, limit):
+        last["t"] = time.perf_counter()
         if not first:
             first["t"] = time.time()
+            first["perf"] = last["t"]
             first["cpu"] = time.process_time()
         elif a.time_budget and (time.perf_counter() - runner._t0 - runner.compile_seconds
                                 > a.time_budget):
@@ -231,7 +242,9 @@ def sphkit_worker(a) -> None:
         "fluid": summary.fluid_particles, "total": summary.particles, "steps": summary.steps,
         "t_reached": summary.t, "wall_s": summary.wall_seconds,
         "first_step_s": summary.compile_seconds,
-        "particle_steps_per_s": summary.particle_steps_per_second,
+        "particle_steps_per_s": summary.fluid_particles * max(summary.steps - 1, 0)
+        / max(last["t"] - first["perf"], 1e-12),
+        "run_particle_steps_per_s": summary.particle_steps_per_second,
         "particle_steps_per_cpu_s": summary.fluid_particles * max(summary.steps - 1, 0)
         / max(cpu_end - first["cpu"], 1e-12),
         "evaluations": sim.diag.evaluations, "neighbour_builds": sim.diag.builds,
@@ -294,7 +307,7 @@ def pysph_worker(a) -> None:
     out = {
         "fluid": fl, "total": sum(counts.values()), "steps": steps, "t_reached": app.solver.t,
         "wall_s": run_s, "first_step_s": first_step_s,
-        "particle_steps_per_s": fl * max(steps - 1, 0) / max(run_s - first_step_s, 1e-12),
+        "particle_steps_per_s": fl * max(steps - 1, 0) / max(stamps[-1] - stamps[0], 1e-12),
         "particle_steps_per_cpu_s": fl * max(steps - 1, 0) / max(cpu_end - cpu[0], 1e-12),
         "status": "completed" if app.solver.t >= a.t_end - 1e-9 else
         ("stopped by --max-steps" if a.max_steps and steps >= a.max_steps

@@ -73,6 +73,12 @@ class Simulation:
                         else np.asarray(self.box.period, dtype=np.float64))
         self._fluid_rows = np.arange(self.n_fluid, dtype=np.int64)
         self._wall_rows = np.arange(self.n_fluid, self.n, dtype=np.int64)
+        fluid_phases = set(range(self.plan.n_fluid_phases))
+        self._walls_read_walls = any(not set(rule.phases_j) <= fluid_phases
+                                     for stage in self.plan.stages
+                                     if isinstance(stage, GatherStage) and stage.targets != "fluid"
+                                     for rule in stage.rules)
+        self._near_fluid = (None, None)
         dim, k = scene.dimension, self.plan.kernel
         self._inv_h = 1.0 / scene.h
         self._wfac = k.sigma(dim) / scene.h**dim
@@ -94,7 +100,7 @@ class Simulation:
         self.rates_current = False
         self.threads = ThreadTuner.from_environment()    # None: numba's own setting
         self.neighbours = None
-        self._x_built = None
+        self._x_built = self._active_built = None
         self._dt_first = 0.0
         self.sediment = self.plan.sediment.bind(self) if self.plan.sediment is not None else None
         self.outlets = OutletRuntime(self) if scene.outlets else None
@@ -184,9 +190,25 @@ class Simulation:
         smoothing sums, so their sums would be thrown away; left out, they also leave the
         threads an even share of the rows with work (a bed is one block of rows)."""
         if targets != "fluid":
-            return self._wall_rows
+            return self._wall_rows_near_fluid()
         held, _ = self.held_masks()
         return self._fluid_rows if held is None else np.flatnonzero(~held)
+
+    def _wall_rows_near_fluid(self) -> np.ndarray:
+        """The wall rows with a fluid particle in their Verlet list, if the wall stages
+        sum over fluid neighbours only (dummy walls' extrapolation): the other rows' sums
+        are zero, as the stage leaves them. In a dam break most wall particles are far
+        from the water; the list of these rows is made once per list build."""
+        nl = self.neighbours
+        if nl is None or self._walls_read_walls:
+            return self._wall_rows
+        if self._near_fluid[0] is not nl:
+            start, stop = nl.offsets[self._wall_rows], nl.offsets[self._wall_rows + 1]
+            near = np.zeros(len(self._wall_rows), dtype=np.bool_)
+            some = stop > start
+            near[some] = nl.index[start[some]] < self.n_fluid     # rows are sorted ascending
+            self._near_fluid = (nl, self._wall_rows[near])
+        return self._near_fluid[1]
 
     def _neighbour_list(self):
         """Verlet list: built with radius (1 + SKIN) x support and reused until some
@@ -196,15 +218,21 @@ class Simulation:
         if self.neighbours is not None:
             if steps.max_moved2(x, self._x_built, self._period) < (0.5 * SKIN * self.plan.support_radius) ** 2:
                 return self.neighbours
-        radius = (1.0 + SKIN) * self.plan.support_radius
-        active = self._active_rows()
-        if active is None:
-            self.neighbours = self.search.build(x, radius)
-        else:
-            self.neighbours = self.search.build(x[active], radius).expanded(active, self.n)
-        self._x_built = x.copy()
+        self._build_neighbours(x.copy(), self._active_rows())
         self.diag.builds += 1
         return self.neighbours
+
+    def _build_neighbours(self, x_built, active):
+        """The Verlet list of positions ``x_built`` over the rows ``active`` (None: all).
+        Both go into checkpoints: the pair loops sum in SIMD lanes, so the order of a row's
+        sum depends on which candidates beyond the support its list holds, and a resumed
+        run only repeats the uninterrupted one to the bit with the same list."""
+        radius = (1.0 + SKIN) * self.plan.support_radius
+        if active is None:
+            self.neighbours = self.search.build(x_built, radius)
+        else:
+            self.neighbours = self.search.build(x_built[active], radius).expanded(active, self.n)
+        self._x_built, self._active_built = x_built, active
 
     def _active_rows(self):
         """Rows in the neighbour search, or None for all: drained particles (m = 0, held
@@ -337,6 +365,10 @@ class Simulation:
                 arrays[f"rate_{k}"] = getattr(self.R, k).copy()
         if self.wall is not None and hasattr(self.wall, "state"):
             arrays.update(self.wall.state())
+        if self.neighbours is not None:
+            arrays["verlet_x"] = self._x_built.copy()
+            if self._active_built is not None:
+                arrays["verlet_rows"] = self._active_built.copy()
         return arrays, {"t": self.t, "step": self.step_count, "dt_prev": self.dt_prev,
                         "dt_first": self._dt_first}
 
@@ -363,6 +395,14 @@ class Simulation:
             self.rates_current = True
         self.t, self.step_count, self.dt_prev = float(clock["t"]), int(clock["step"]), float(clock["dt_prev"])
         self._dt_first = float(clock.get("dt_first", 0.0))
+        self.neighbours = None              # (a checkpoint without them: built at the next step)
+        if "verlet_x" in arrays:
+            if arrays["verlet_x"].shape != self.F.x.shape:
+                raise ValueError(f"checkpoint array verlet_x has shape {arrays['verlet_x'].shape}, "
+                                 f"expected {self.F.x.shape}")
+            rows = arrays.get("verlet_rows")
+            self._build_neighbours(arrays["verlet_x"].astype(np.float64),
+                                   None if rows is None else rows.astype(np.int64))
         self.update_pressure()        # p and c, as after the frame the checkpoint was written at
 
     # ---- observables ------------------------------------------------------------------
