@@ -162,6 +162,25 @@ def test_dummy_walls_equal_numpy_twin():
     np.testing.assert_allclose(F.rho[n:], eos.density(F.p[n:]), rtol=1e-12)
 
 
+def test_wall_rows_far_from_the_fluid_are_left_out_without_changing_anything():
+    """The dummy-wall stages sum over fluid neighbours only, so Simulation.gather_rows
+    leaves out the wall particles without a fluid particle in their list (most of the
+    dam-break tank): every field and rate is bit-identical to an evaluation over all
+    wall rows."""
+    from sphkit.scene import load_scene
+    sims = [Simulation(load_scene("dam-break-2d", ["numerics.dx=0.05"])) for _ in range(2)]
+    sims[1]._walls_read_walls = True            # the general case: every wall row
+    for sim in sims:
+        for _ in range(3):
+            sim.step()
+    near, every = sims[0].gather_rows("walls"), sims[1].gather_rows("walls")
+    assert len(every) == sims[0].n - sims[0].n_fluid and 0 < len(near) < 0.5 * len(every)
+    for name in ("x", "v", "rho", "p", "vw"):
+        assert np.array_equal(getattr(sims[0].F, name), getattr(sims[1].F, name)), name
+    for name in ("drho", "dv", "sw", "swp", "swr"):
+        assert np.array_equal(getattr(sims[0].R, name), getattr(sims[1].R, name)), name
+
+
 def test_pressure_smoothing_equals_numpy_twin():
     raw = liquid_box(smoothing=0.2, alpha=0.1)
     sim = Simulation(scene_from_dict(raw))
