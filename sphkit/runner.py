@@ -4,7 +4,9 @@ Output schedule: a frame at t = 0 and every ``output.dt`` (time steps are shorte
 land on output times exactly), a checkpoint after every frame, gauge samples every
 ``output.gauge_dt`` (at the first step past each sample time). A run killed at any point
 resumes from its last checkpoint and gives the same result as an uninterrupted run: the
-state (x, v, rho, e, t, step, dt) is restored exactly and the loops are deterministic.
+state (x, v, rho, e, t, step, dt, and the positions the Verlet list was built from, since
+the pair sums' rounding depends on the list) is restored exactly and the loops are
+deterministic.
 """
 from __future__ import annotations
 
