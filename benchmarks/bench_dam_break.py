@@ -42,7 +42,8 @@ PEC integrator, Wendland quintic, adaptive dt), ``--dx DX --tf T_END --pfreq 100
 TMP -q``, serial and with ``--openmp`` and ``OMP_NUM_THREADS=2`` (once with OpenMP's default
 wait policy, whose spinning threads can be ~100x slower on a loaded machine, so those runs
 stop after ``--pysph-omp-max-steps`` steps; once with ``OMP_WAIT_POLICY=PASSIVE``, which
-sphkit sets for itself in ``sphkit/__init__.py``), driven in-process through
+sphkit set for itself until 2026-12-13; it now sets ``GOMP_SPINCOUNT=30000``,
+``sphkit/__init__.py``), driven in-process through
 ``DamBreak2D().run(argv)`` (exactly what ``python -m pysph.examples.dam_break_2d ARGV``
 does, minus its matplotlib post-processing) with a ``post_step`` hook that time-stamps
 the steps. ``HOME`` points to a folder of this benchmark (PySPH compiles into
@@ -174,7 +175,7 @@ def source_fingerprint() -> str:
 def fresh_env(**extra) -> dict:
     env = dict(os.environ)
     for k in ("SPHKIT_CACHE_DIR", "NUMBA_CACHE_DIR", "NUMBA_NUM_THREADS", "OMP_NUM_THREADS",
-              "OMP_WAIT_POLICY"):
+              "OMP_WAIT_POLICY", "GOMP_SPINCOUNT"):
         env.pop(k, None)
     env.update({k: str(v) for k, v in extra.items()})
     return env
@@ -368,7 +369,7 @@ def pysph_runs(args, work: Path, records: list, dx: float) -> None:
     # (mode, --openmp, OMP_NUM_THREADS, extra environment); "openmp-passive" uses the
     # OpenMP wait policy that sphkit sets for itself (sphkit/__init__.py).
     fixed = ["fixed"] if args.pysph_fixed else []
-    # The default (spinning) OpenMP wait policy can be ~100x slower on a loaded machine:
+    # The default (spinning) OpenMP wait policy can be ~10-100x slower on a loaded machine:
     # those runs stop after --pysph-omp-max-steps steps (particle-steps/s is per step).
     modes = [("serial", False, 1, {}, ["stock"] + fixed, 0),
              ("openmp", True, 2, {}, ["stock"], args.pysph_omp_max_steps),

@@ -7,14 +7,23 @@ from __future__ import annotations
 
 import os as _os
 
-# Numba's OpenMP layer with OpenMP's own wait policy (threads spin a while at the end of
-# a parallel loop, then sleep). sphkit used to set OMP_WAIT_POLICY=PASSIVE (sleep at
-# once), for a busy machine; on the quiet 2-core machine that made each parallel loop
-# wait ~85 us to wake the other thread (an empty prange: 85 against 1.7 us), and
-# flushing-2d took 3.4-3.5 ms a step on 2 threads against 2.2-2.3 ms without it
-# (session 6, benchmarks/results/FLUSHING.md). On a busy machine the thread tuner
-# (sphkit.threads) falls back to 1 thread when 2 are slower. Set OMP_WAIT_POLICY to
-# override; the layer must be chosen before numba starts its thread pool.
+# Numba's OpenMP layer (GNU libgomp), whose threads spin a while at the end of a parallel
+# loop and then sleep. How long they spin decides both cases of a 2-core machine:
+# - quiet: sleeping at once (OMP_WAIT_POLICY=PASSIVE, sphkit's setting until session 6)
+#   made each parallel loop wait ~85 us to wake the other thread (an empty prange: 85
+#   against 1.7 us), and flushing-2d took 3.4-3.5 ms a step on 2 threads against 2.2-2.3
+#   without it (benchmarks/results/FLUSHING.md);
+# - busy (another job on one core): with libgomp's default, 300,000 spins (~16 ms with
+#   PAUSE at ~140 cycles), the spinning threads kept competing with that job long after a
+#   parallel loop, and dam-break-2d ran 2-8x slower on 2 threads than on 1 in spite of the
+#   thread tuner (sphkit.threads), whose 1-thread trials the spinning slowed as well.
+# GOMP_SPINCOUNT = 30,000 (~1.5 ms) keeps the quiet speed (dam break dx = 0.03 m, pec, 2
+# threads: 4.75-5.05e6 particle-steps/s against 4.5-4.7e6 with the default) and on the
+# busy machine lets the tuner fall back to 1 thread at 1-thread speed (3.42-3.44e6 against
+# 3.52-3.66e6 with 1 thread; 1.42e6 with the default). Measured 2026-12-14,
+# benchmarks/RESULTS.md. Set GOMP_SPINCOUNT or OMP_WAIT_POLICY to override; both must be
+# set before numba starts its thread pool.
 _os.environ.setdefault("NUMBA_THREADING_LAYER", "omp")
+_os.environ.setdefault("GOMP_SPINCOUNT", "30000")
 
 __version__ = "0.1.0"

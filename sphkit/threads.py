@@ -9,7 +9,10 @@ evaluations it times ``window`` evaluations with each candidate thread count, ta
 candidates in rounds forwards and backwards (1, 2, 2, 1, ...), and runs the next period
 with the faster one (the median time per evaluation decides, so a neighbour list rebuild
 inside a window does not). Not in blocks (1, 1, 1, 2, 2, 2): then a load that rose during
-the trials was charged to the later candidate (tests/test_threads.py).
+the trials was charged to the later candidate (tests/test_threads.py). When the trials
+choose what they chose last time, the next period is twice as long (up to
+``max_period``): on a busy machine the 2-thread trials are the slow part of a run, and a
+steady choice needs re-measuring less often.
 
 Every parallel loop writes only its own rows, so the results do not depend on the
 thread count; the dam break of tests/test_threads.py is bit-identical with 1 and 2
@@ -30,17 +33,22 @@ import numba
 
 class ThreadTuner:
     """Alternates between measuring and running: ``window`` timed evaluations per candidate
-    (interleaved), then ``period`` evaluations with the fastest candidate. The first ``warmup``
-    evaluations (compilation, cache loading) are not timed."""
+    (interleaved), then a period of evaluations with the fastest candidate: ``period``
+    evaluations, doubled (up to ``max_period``) each time the trials repeat their choice.
+    The first ``warmup`` evaluations (compilation, cache loading) are not timed."""
 
     def __init__(self, candidates: tuple[int, ...], period: int = 400, window: int = 6,
-                 warmup: int = 3, clock=time.perf_counter, apply=numba.set_num_threads):
+                 warmup: int = 3, max_period: int | None = None, clock=time.perf_counter,
+                 apply=numba.set_num_threads):
         self.candidates = tuple(dict.fromkeys(candidates))
         self._clock, self._apply = clock, apply
         self.period, self.window, self.warmup = period, window, warmup
+        self.max_period = 8 * period if max_period is None else max_period
         self.choice = self.candidates[-1]
         self.history: list[tuple[int, dict[int, float]]] = []   # (evaluation, median s per count)
         self._count = 0
+        self._k = 0                       # position in the current measure-then-run cycle
+        self._run = period                # evaluations of the current cycle's run
         self._times: dict[int, list[float]] = {}
         self._t0 = 0.0
         self._current = None
@@ -52,29 +60,27 @@ class ThreadTuner:
             return None
         return cls((1, top))
 
+    @property
+    def _trials(self) -> int:
+        return len(self.candidates) * self.window
+
     def _threads_for(self, k: int) -> int:
         """Thread count for the k-th evaluation of the current cycle: during the trials the
         candidates in rounds, forwards and backwards in turn (1, 2, 2, 1, 1, 2, ...), so
         that a load that changes steadily while they run weighs on every candidate alike;
         then the choice."""
         c = len(self.candidates)
-        if k < c * self.window:
+        if k < self._trials:
             r, j = divmod(k, c)
             return self.candidates[j if r % 2 == 0 else c - 1 - j]
         return self.choice
 
-    def _position(self) -> int:
-        """Where the current evaluation is in the measure-then-run cycle (-1: warm-up)."""
-        if self._count < self.warmup:
-            return -1
-        return (self._count - self.warmup) % (len(self.candidates) * self.window + self.period)
-
     def start(self):
         """Before an evaluation: set the thread count and start its clock."""
-        k = self._position()
-        if k == 0:
+        warm = self._count >= self.warmup
+        if warm and self._k == 0:
             self._times = {c: [] for c in self.candidates}
-        n = self.choice if k < 0 else self._threads_for(k)
+        n = self._threads_for(self._k) if warm else self.choice
         if n != self._current:
             self._apply(n)
             self._current = n
@@ -83,12 +89,17 @@ class ThreadTuner:
     def stop(self):
         """After an evaluation: book its time; at the end of the trials, choose."""
         elapsed = self._clock() - self._t0
-        k = self._position()
-        trials = len(self.candidates) * self.window
-        if 0 <= k < trials:
-            self._times[self._current].append(elapsed)
-            if k == trials - 1:
-                med = {c: statistics.median(t) for c, t in self._times.items()}
-                self.choice = min(med, key=med.get)
-                self.history.append((self._count, med))
         self._count += 1
+        if self._count <= self.warmup:
+            return
+        k = self._k
+        if k < self._trials:
+            self._times[self._current].append(elapsed)
+            if k == self._trials - 1:
+                med = {c: statistics.median(t) for c, t in self._times.items()}
+                new = min(med, key=med.get)
+                repeated = bool(self.history) and new == self.choice
+                self._run = min(2 * self._run, self.max_period) if repeated else self.period
+                self.choice = new
+                self.history.append((self._count - 1, med))
+        self._k = 0 if k + 1 >= self._trials + self._run else k + 1

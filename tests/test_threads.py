@@ -42,6 +42,23 @@ def test_tuner_keeps_the_faster_count_and_re_measures():
     assert tuner.choice == 2
 
 
+def test_a_steady_choice_is_re_measured_less_often():
+    """The period doubles while the trials repeat their choice (4, 8, then the cap 10) and
+    falls back to 4 when the choice changes."""
+    m = FakeMachine({1: 1.0, 2: 1.5})
+    tuner = ThreadTuner((1, 2), period=4, window=1, warmup=0, max_period=10,
+                        clock=m.clock, apply=m.apply)
+    for _ in range(40):
+        m.evaluate(tuner)
+    assert [k for k, _ in tuner.history] == [1, 7, 17, 29] and tuner.choice == 1
+    assert m.log[:8] == [1, 2] + [1] * 4 + [1, 2]
+    m.cost = {1: 1.0, 2: 0.5}
+    for _ in range(8):
+        m.evaluate(tuner)
+    assert [k for k, _ in tuner.history] == [1, 7, 17, 29, 41, 47] and tuner.choice == 2
+    assert m.log[40:] == [1, 2] + [2] * 4 + [1, 2]
+
+
 def test_median_ignores_one_slow_evaluation():
     m = FakeMachine({1: 1.0, 2: 0.8})
     tuner = ThreadTuner((1, 2), period=5, window=3, warmup=0, clock=m.clock, apply=m.apply)
