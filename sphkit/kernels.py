@@ -97,7 +97,9 @@ class Kernel(abc.ABC):
     # -- numba bodies -------------------------------------------------------------------
     @abc.abstractmethod
     def bodies(self, dim: int) -> tuple:
-        """(f, df): numba-compiled scalar functions f(q) and df/dq(q), q >= 0."""
+        """(f, df): numba-compiled scalar functions f(q) and df/dq(q), q >= 0, both
+        exactly 0 for q >= support (and for NaN): the generated pair loops do not branch
+        on the distance and rely on it (:mod:`sphkit.loops.fused`)."""
 
     # -- shape functions (NumPy) -----------------------------------------------------
     @abc.abstractmethod

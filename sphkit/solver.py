@@ -84,7 +84,7 @@ class Simulation:
         self._wfac = k.sigma(dim) / scene.h**dim
         self._dwfac = k.sigma(dim) / scene.h ** (dim + 1)
         source = fused.generate(self.plan.stages, dim=dim, kernel_bodies=k.bodies(dim),
-                                n_phases=len(self.plan.phase_names), support=float(k.support),
+                                n_phases=len(self.plan.phase_names),
                                 period=None if self.box is None else self.box.period)
         self.module = fused.load(source)
         self._slots = fused.param_slots(self.plan.stages)

@@ -9,7 +9,11 @@ evaluations it times ``window`` evaluations with each candidate thread count, ta
 candidates in rounds forwards and backwards (1, 2, 2, 1, ...), and runs the next period
 with the faster one (the median time per evaluation decides, so a neighbour list rebuild
 inside a window does not). Not in blocks (1, 1, 1, 2, 2, 2): then a load that rose during
-the trials was charged to the later candidate (tests/test_threads.py). When the trials
+the trials was charged to the later candidate (tests/test_threads.py). More threads must
+be faster by ``margin`` (10 %) to be chosen: on a busy machine a 2-thread trial is
+sometimes quick by luck of the scheduler, and a period run with 2 threads there is slow
+(dam-break-2d with another job on one core, before the margin: 2 of 12 two-thread runs
+were 23 % and 33 % slower than with 1 thread; benchmarks/RESULTS.md). When the trials
 choose what they chose last time, the next period is twice as long (up to
 ``max_period``): on a busy machine the 2-thread trials are the slow part of a run, and a
 steady choice needs re-measuring less often.
@@ -33,16 +37,17 @@ import numba
 
 class ThreadTuner:
     """Alternates between measuring and running: ``window`` timed evaluations per candidate
-    (interleaved), then a period of evaluations with the fastest candidate: ``period``
-    evaluations, doubled (up to ``max_period``) each time the trials repeat their choice.
-    The first ``warmup`` evaluations (compilation, cache loading) are not timed."""
+    (interleaved), then a period of evaluations with the fewest threads whose median time
+    is within ``margin`` of the fastest: ``period`` evaluations, doubled (up to
+    ``max_period``) each time the trials repeat their choice. The first ``warmup``
+    evaluations (compilation, cache loading) are not timed."""
 
     def __init__(self, candidates: tuple[int, ...], period: int = 400, window: int = 6,
-                 warmup: int = 3, max_period: int | None = None, clock=time.perf_counter,
-                 apply=numba.set_num_threads):
+                 warmup: int = 3, max_period: int | None = None, margin: float = 0.1,
+                 clock=time.perf_counter, apply=numba.set_num_threads):
         self.candidates = tuple(dict.fromkeys(candidates))
         self._clock, self._apply = clock, apply
-        self.period, self.window, self.warmup = period, window, warmup
+        self.period, self.window, self.warmup, self.margin = period, window, warmup, margin
         self.max_period = 8 * period if max_period is None else max_period
         self.choice = self.candidates[-1]
         self.history: list[tuple[int, dict[int, float]]] = []   # (evaluation, median s per count)
@@ -97,7 +102,8 @@ class ThreadTuner:
             self._times[self._current].append(elapsed)
             if k == self._trials - 1:
                 med = {c: statistics.median(t) for c, t in self._times.items()}
-                new = min(med, key=med.get)
+                best = min(med.values())
+                new = min(c for c, t in med.items() if t <= (1.0 + self.margin) * best)
                 repeated = bool(self.history) and new == self.choice
                 self._run = min(2 * self._run, self.max_period) if repeated else self.period
                 self.choice = new

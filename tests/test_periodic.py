@@ -266,7 +266,7 @@ def test_verlet_list_is_not_rebuilt_by_a_seam_crossing():
 
 def test_non_periodic_scenes_generate_the_same_loops():
     sim = Simulation(scene_from_dict(liquid_box(viscosity=1.0, walls=True)))
-    args = dict(dim=2, kernel_bodies=sim.plan.kernel.bodies(2), n_phases=2, support=2.0)
+    args = dict(dim=2, kernel_bodies=sim.plan.kernel.bodies(2), n_phases=2)
     plain = fused.generate(sim.plan.stages, **args)
     assert plain == fused.generate(sim.plan.stages, **args, period=np.zeros(2))
     assert "min_image" not in plain and sim.box is None

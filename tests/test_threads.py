@@ -59,6 +59,17 @@ def test_a_steady_choice_is_re_measured_less_often():
     assert m.log[40:] == [1, 2] + [2] * 4 + [1, 2]
 
 
+def test_more_threads_must_win_by_the_margin():
+    """5 % faster is within the scheduler's luck on a busy machine: 1 thread stays; 20 %
+    faster is not."""
+    for cost, choice in (({1: 1.0, 2: 0.95}, 1), ({1: 1.0, 2: 0.8}, 2)):
+        m = FakeMachine(cost)
+        tuner = ThreadTuner((1, 2), period=5, window=2, warmup=0, clock=m.clock, apply=m.apply)
+        for _ in range(4):
+            m.evaluate(tuner)
+        assert tuner.choice == choice, cost
+
+
 def test_median_ignores_one_slow_evaluation():
     m = FakeMachine({1: 1.0, 2: 0.8})
     tuner = ThreadTuner((1, 2), period=5, window=3, warmup=0, clock=m.clock, apply=m.apply)

@@ -159,7 +159,7 @@ def _pair_vector(dim, imp, period):
     return lines
 
 
-def _gather_source(k, stage: GatherStage, dim, imp, kernel_bodies, n_phases, param_index, support,
+def _gather_source(k, stage: GatherStage, dim, imp, kernel_bodies, n_phases, param_index,
                    period=None):
     """One function: the field arrays bound to locals, then a ``prange`` over the target
     rows with the row's loop over its neighbours written inline. (A row function called
@@ -270,8 +270,8 @@ def param_slots(stages) -> list:
     return out
 
 
-def generate(stages, *, dim: int, kernel_bodies, n_phases: int, support: float, period=None) -> str:
-    """Source of the fused module; ``support`` is the kernel support in units of h;
+def generate(stages, *, dim: int, kernel_bodies, n_phases: int, period=None) -> str:
+    """Source of the fused module; the kernel bodies must be 0 beyond the support;
     ``period`` (D,) the period of each axis [m], 0 where it is not periodic (None: none)."""
     imp = _Imports()
     imp(kernel_bodies[0]), imp(kernel_bodies[1])
@@ -283,7 +283,7 @@ def generate(stages, *, dim: int, kernel_bodies, n_phases: int, support: float, 
             body += ["# (run by the wall model: sphkit.boundaries)", ""]
             continue
         if isinstance(stage, GatherStage):
-            body += _gather_source(k, stage, dim, imp, kernel_bodies, n_phases, index, support, period)
+            body += _gather_source(k, stage, dim, imp, kernel_bodies, n_phases, index, period)
         else:
             body += _map_source(k, stage, imp, index, dim)
         body.append("")
