@@ -16,7 +16,8 @@ sometimes quick by luck of the scheduler, and a period run with 2 threads there 
 were 23 % and 33 % slower than with 1 thread; benchmarks/RESULTS.md). When the trials
 choose what they chose last time, the next period is twice as long (up to
 ``max_period``): on a busy machine the 2-thread trials are the slow part of a run, and a
-steady choice needs re-measuring less often.
+steady choice needs re-measuring less often; for the same reason the trials end after
+one round when more threads were over twice as slow in every trial.
 
 Every parallel loop writes only its own rows, so the results do not depend on the
 thread count; the dam break of tests/test_threads.py is bit-identical with 1 and 2
@@ -100,12 +101,26 @@ class ThreadTuner:
         k = self._k
         if k < self._trials:
             self._times[self._current].append(elapsed)
+            if k == 2 * len(self.candidates) - 1 and self._others_far_slower():
+                k = self._trials - 1                # the rest of the trials would be wasted
             if k == self._trials - 1:
-                med = {c: statistics.median(t) for c, t in self._times.items()}
-                best = min(med.values())
-                new = min(c for c, t in med.items() if t <= (1.0 + self.margin) * best)
-                repeated = bool(self.history) and new == self.choice
-                self._run = min(2 * self._run, self.max_period) if repeated else self.period
-                self.choice = new
-                self.history.append((self._count - 1, med))
+                self._choose()
         self._k = 0 if k + 1 >= self._trials + self._run else k + 1
+
+    def _others_far_slower(self) -> bool:
+        """After one round forwards and backwards: is every trial with more threads over
+        twice as slow as every trial with the fewest? (With another job on one core a
+        2-thread evaluation often took 5-10x a 1-thread one; the trials are then most of
+        what 2 threads cost a run.)"""
+        few = self._times[min(self.candidates)]
+        return all(min(t) > 2.0 * max(few) for c, t in self._times.items()
+                   if c != min(self.candidates))
+
+    def _choose(self):
+        med = {c: statistics.median(t) for c, t in self._times.items() if t}
+        best = min(med.values())
+        new = min(c for c, t in med.items() if t <= (1.0 + self.margin) * best)
+        repeated = bool(self.history) and new == self.choice
+        self._run = min(2 * self._run, self.max_period) if repeated else self.period
+        self.choice = new
+        self.history.append((self._count - 1, med))

@@ -70,6 +70,15 @@ def test_more_threads_must_win_by_the_margin():
         assert tuner.choice == choice, cost
 
 
+def test_trials_end_early_when_more_threads_are_far_slower():
+    m = FakeMachine({1: 1.0, 2: 3.0})                      # another job holds one core
+    tuner = ThreadTuner((1, 2), period=10, window=6, warmup=0, clock=m.clock, apply=m.apply)
+    for _ in range(4 + 10 + 4):
+        m.evaluate(tuner)
+    assert m.log == [1, 2, 2, 1] + [1] * 10 + [1, 2, 2, 1]
+    assert tuner.history[0] == (3, {1: 1.0, 2: 3.0}) and tuner.choice == 1
+
+
 def test_median_ignores_one_slow_evaluation():
     m = FakeMachine({1: 1.0, 2: 0.8})
     tuner = ThreadTuner((1, 2), period=5, window=3, warmup=0, clock=m.clock, apply=m.apply)
