@@ -178,8 +178,6 @@ class Simulation:
                    self._inv_h, self._wfac, self._dwfac)
             else:
                 fn(F, R, PP, self.ranges)
-        if self.threads is not None:
-            self.threads.stop()
         self.diag.evaluations += 1
         self.rates_current = True
 

@@ -5,11 +5,13 @@ other work, one of two threads is often descheduled, and a 2-thread evaluation t
 longer than a 1-thread one (measured on the 2-core benchmark machine at load 1.3: 4.36
 against 3.68 ms per step; ``benchmarks/RESULTS.md``). No fixed setting is right for both
 a quiet and a busy machine, so :class:`ThreadTuner` measures instead: every ``period``
-evaluations it times ``window`` evaluations with each candidate thread count, taking the
-candidates in rounds forwards and backwards (1, 2, 2, 1, ...), and runs the next period
-with the faster one (the median time per evaluation decides, so a neighbour list rebuild
-inside a window does not). Not in blocks (1, 1, 1, 2, 2, 2): then a load that rose during
-the trials was charged to the later candidate (tests/test_threads.py). More threads must
+evaluations it times ``window`` of them (each from its start to the next one's, so the
+rest of the step counts too) with each candidate thread count, taking the candidates in
+blocks of two (only the second is timed) in rounds forwards and backwards (1, 1, 2, 2,
+2, 2, 1, 1, ...), and runs the next period with the faster one (the median decides, so
+a neighbour list rebuild inside a window does not). Not all of one candidate, then all
+of the other: then a load that rose during the trials was charged to the later
+candidate (tests/test_threads.py). More threads must
 be faster by ``margin`` (10 %) to be chosen: on a busy machine a 2-thread trial is
 sometimes quick by luck of the scheduler, and a period run with 2 threads there is slow
 (dam-break-2d with another job on one core, before the margin: 2 of 12 two-thread runs
@@ -68,21 +70,32 @@ class ThreadTuner:
 
     @property
     def _trials(self) -> int:
-        return len(self.candidates) * self.window
+        return 2 * len(self.candidates) * self.window
 
     def _threads_for(self, k: int) -> int:
         """Thread count for the k-th evaluation of the current cycle: during the trials the
-        candidates in rounds, forwards and backwards in turn (1, 2, 2, 1, 1, 2, ...), so
-        that a load that changes steadily while they run weighs on every candidate alike;
-        then the choice."""
+        candidates in blocks of two evaluations, in rounds forwards and backwards in turn
+        (1, 1, 2, 2, 2, 2, 1, 1, ...), so that a load that changes steadily while they run
+        weighs on every candidate alike; then the choice. Only the second evaluation of a
+        block is timed: the first after a change of count pays for the change (each
+        thread's share of the rows is in the other core's cache; on the quiet machine the
+        2-thread steps right after a 1-thread one were no faster than 1-thread steps,
+        while a period with 2 threads ran 1.3x faster)."""
         c = len(self.candidates)
         if k < self._trials:
-            r, j = divmod(k, c)
+            r, j = divmod(k // 2, c)
             return self.candidates[j if r % 2 == 0 else c - 1 - j]
         return self.choice
 
     def start(self):
-        """Before an evaluation: set the thread count and start its clock."""
+        """Before an evaluation: book the time since the previous start (that evaluation
+        and the rest of its step: stage updates, checks, output), choose at the end of the
+        trials, then set the thread count for this one. The rest of the step counts: on
+        dam-break-2d at dx = 0.04 m the evaluation alone was 12 % faster with 2 threads,
+        the whole step 33 %."""
+        now = self._clock()
+        if self._current is not None:
+            self._book(now - self._t0)
         warm = self._count >= self.warmup
         if warm and self._k == 0:
             self._times = {c: [] for c in self.candidates}
@@ -90,18 +103,17 @@ class ThreadTuner:
         if n != self._current:
             self._apply(n)
             self._current = n
-        self._t0 = self._clock()
+        self._t0 = now
 
-    def stop(self):
-        """After an evaluation: book its time; at the end of the trials, choose."""
-        elapsed = self._clock() - self._t0
+    def _book(self, elapsed: float):
         self._count += 1
         if self._count <= self.warmup:
             return
         k = self._k
         if k < self._trials:
-            self._times[self._current].append(elapsed)
-            if k == 2 * len(self.candidates) - 1 and self._others_far_slower():
+            if k % 2 == 1:                          # the second of its block
+                self._times[self._current].append(elapsed)
+            if k == 4 * len(self.candidates) - 1 and self._others_far_slower():
                 k = self._trials - 1                # the rest of the trials would be wasted
             if k == self._trials - 1:
                 self._choose()
