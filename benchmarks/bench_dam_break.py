@@ -24,8 +24,9 @@ Definitions (the same for sphkit and PySPH):
   progress callback; PySPH: a ``post_step`` hook). The first step carries the compilation
   or cache load, and neither code's set-up is inside the interval. Before 2026-12-14
   sphkit's figure was :attr:`sphkit.runner.RunSummary.particle_steps_per_second`, whose
-  wall time also counts the set-up and frame 0 (~1 s at dx = 0.03 m, a third of the run);
-  it is still recorded as ``run_particle_steps_per_s``. sphkit writes frames at t = 0
+  wall time also counts the set-up and frame 0, and sphkit wrote the scene's frames every
+  0.02 s: at dx = 0.03 m 1.4 s of a 4.8 s run were neither steps nor in PySPH's figure.
+  The old figure is still recorded as ``run_particle_steps_per_s``. sphkit writes frames at t = 0
   and at the end only (``output.dt = t_end``, also for the gauges), like PySPH's run with
   ``--pfreq 1000000``;
 * time to first step = from the launch of the subprocess (``time.time()`` in the parent

@@ -11,15 +11,15 @@ blocks of two (only the second is timed) in rounds forwards and backwards (1, 1,
 2, 2, 1, 1, ...), and runs the next period with the faster one (the median decides, so
 a neighbour list rebuild inside a window does not). Not all of one candidate, then all
 of the other: then a load that rose during the trials was charged to the later
-candidate (tests/test_threads.py). More threads must
-be faster by ``margin`` (10 %) to be chosen: on a busy machine a 2-thread trial is
-sometimes quick by luck of the scheduler, and a period run with 2 threads there is slow
-(dam-break-2d with another job on one core, before the margin: 2 of 12 two-thread runs
-were 23 % and 33 % slower than with 1 thread; benchmarks/RESULTS.md). When the trials
-choose what they chose last time, the next period is twice as long (up to
-``max_period``): on a busy machine the 2-thread trials are the slow part of a run, and a
-steady choice needs re-measuring less often; for the same reason the trials end after
-one round when more threads were over twice as slow in every trial.
+candidate (tests/test_threads.py). More threads must be faster by ``margin`` (10 %) to
+be chosen: on a busy machine a 2-thread trial is sometimes quick by luck of the
+scheduler, and a period run with 2 threads there is slow (dam-break-2d with another job
+on one core, before the margin: 2 of 12 two-thread runs were 23 % and 33 % slower than
+with 1 thread; benchmarks/RESULTS.md). When the trials choose what they chose last
+time, the next period is twice as long (up to ``max_period``): on a busy machine the
+2-thread trials are the slow part of a run, and a steady choice needs re-measuring less
+often; for the same reason the trials end after one round when more threads were over
+twice as slow in every trial.
 
 Every parallel loop writes only its own rows, so the results do not depend on the
 thread count; the dam break of tests/test_threads.py is bit-identical with 1 and 2
@@ -122,8 +122,8 @@ class ThreadTuner:
     def _others_far_slower(self) -> bool:
         """After one round forwards and backwards: is every trial with more threads over
         twice as slow as every trial with the fewest? (With another job on one core a
-        2-thread evaluation often took 5-10x a 1-thread one; the trials are then most of
-        what 2 threads cost a run.)"""
+        2-thread evaluation took 2-30x a 1-thread one, depending on the spin count; the
+        trials are then most of what 2 threads cost a run.)"""
         few = self._times[min(self.candidates)]
         return all(min(t) > 2.0 * max(few) for c, t in self._times.items()
                    if c != min(self.candidates))
