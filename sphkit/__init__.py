@@ -17,11 +17,10 @@ import os as _os
 #   PAUSE at ~140 cycles), the spinning threads kept competing with that job long after a
 #   parallel loop, and dam-break-2d ran 2-8x slower on 2 threads than on 1 in spite of the
 #   thread tuner (sphkit.threads), whose 1-thread trials the spinning slowed as well.
-# GOMP_SPINCOUNT = 30,000 (~1.5 ms) keeps the quiet speed (dam break dx = 0.03 m, pec, 2
-# threads: 4.75-5.05e6 particle-steps/s against 4.5-4.7e6 with the default) and on the
-# busy machine lets the tuner fall back to 1 thread at 1-thread speed (3.42-3.44e6 against
-# 3.52-3.66e6 with 1 thread; 1.42e6 with the default). Measured 2026-12-14,
-# benchmarks/RESULTS.md. Set GOMP_SPINCOUNT or OMP_WAIT_POLICY to override; both must be
+# GOMP_SPINCOUNT = 30,000 (~1.5 ms) keeps the quiet speed (bench_dam_break.py, dx = 0.03 m,
+# pec, 2 threads: 4.89e6 particle-steps/s, 4.77e6 with the default) and on the busy
+# machine 2 threads ran at 0.91-1.10 of 1 thread's speed (one case 0.77), against
+# 0.14-0.65 with the default (benchmarks/RESULTS.md, 2026-12-14). Set GOMP_SPINCOUNT or OMP_WAIT_POLICY to override; both must be
 # set before numba starts its thread pool.
 _os.environ.setdefault("NUMBA_THREADING_LAYER", "omp")
 _os.environ.setdefault("GOMP_SPINCOUNT", "30000")

@@ -78,9 +78,9 @@ class ThreadTuner:
         (1, 1, 2, 2, 2, 2, 1, 1, ...), so that a load that changes steadily while they run
         weighs on every candidate alike; then the choice. Only the second evaluation of a
         block is timed: the first after a change of count pays for the change (each
-        thread's share of the rows is in the other core's cache; on the quiet machine the
-        2-thread steps right after a 1-thread one were no faster than 1-thread steps,
-        while a period with 2 threads ran 1.3x faster)."""
+        thread's share of the rows is in the other core's cache; in a one-off timing on the
+        quiet machine the 2-thread steps right after a 1-thread one were no faster than
+        1-thread steps, while a period with 2 threads ran 1.3x faster)."""
         c = len(self.candidates)
         if k < self._trials:
             r, j = divmod(k // 2, c)
@@ -92,7 +92,7 @@ class ThreadTuner:
         and the rest of its step: stage updates, checks, output), choose at the end of the
         trials, then set the thread count for this one. The rest of the step counts: on
         dam-break-2d at dx = 0.04 m the evaluation alone was 12 % faster with 2 threads,
-        the whole step 33 %."""
+        the whole step 33 % (a one-off timing, 2026-12-14)."""
         now = self._clock()
         if self._current is not None:
             self._book(now - self._t0)

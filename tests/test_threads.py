@@ -123,7 +123,8 @@ def test_a_load_rising_during_the_trials_does_not_decide():
 
 @pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2, reason="needs 2 numba threads")
 def test_results_do_not_depend_on_the_thread_count():
-    """Switching the count at every evaluation gives the same bits as one thread."""
+    """Switching the count every other evaluation (the trials' blocks of two, period 1)
+    gives the same bits as one thread."""
     sets = ["numerics.dx=0.08", "numerics.integrator=pec"]
     runs = []
     for tuner in (ThreadTuner((1, 2), period=1, window=1, warmup=0), None):

@@ -17,14 +17,16 @@ branch per division that raises), and the fast-math flags fused multiply-add
 library approximations of elementary functions (``afn``) and reassociation
 (``reassoc``). Not ``nnan``/``ninf``: NaN must propagate to the checks. ``reassoc`` lets
 LLVM vectorise the loop over a row's neighbours (4 neighbours per AVX2 instruction, loads
-by gather): a row's sum is accumulated in 4 lanes and the lanes added at the end. On
-the state of dam-break-2d at t = 0.45 s (dx = 0.03 m, 56,882 neighbour entries, 1
-thread) the balance stage took 0.70-0.76 ms with sums in order and a row function per
-row, 0.33 ms now; with lanes but the row function it took 0.48 ms. The order of a sum
-is fixed by the row's neighbour list alone: runs stay deterministic and independent of
-the thread count (each row is summed by one thread), but a list with other candidates
-beyond the support (which add exact zeros) sums the same terms in other lanes; that is
-why the solver's checkpoints carry the Verlet list's build positions. The term and
+by gather): a row's sum is accumulated in 4 lanes and the lanes added at the end.
+``benchmarks/probe_dam_break_cost.py --dx 0.03`` (1 thread): the dam-break balance
+stage took 0.469 ms per call early in the run and 0.863 ms late with sums in order and
+a row function per row, 0.322 and 0.505 ms now. (A one-off timing on one frozen late
+state: 0.70-0.76 ms before, 0.33 ms now, 0.48 ms with lanes but the row function.)
+The order of a sum is fixed by the row's neighbour list alone: runs stay deterministic
+and independent of the thread count (each row is summed by one thread), but a list with
+other candidates beyond the support (which add exact zeros) sums the same terms in
+other lanes; that is why the solver's checkpoints carry the Verlet list's build
+positions. The term and
 kernel bodies are inlined into these functions, so the flags apply to them too; results
 change at the level of round-off against plain compilation. The per-particle
 loops compile without fast-math (:data:`JIT_MAP`: with it, their result depended on the
