@@ -162,11 +162,36 @@ def _sat_separated(pts, tol):
 
 
 @numba.njit(cache=True)
+def _outside_a_side(x0x, x0y, x0z, T, f, s0x, s0y, s0z, s1x, s1y, s1z, s2x, s2y, s2z, tol):
+    """True if every vertex of triangle f lies outside (within tol) one of the three side
+    planes (through x0, unit normals s_i toward the cone) of a cone from x0."""
+    for i in range(3):
+        if i == 0:
+            sx, sy, sz = s0x, s0y, s0z
+        elif i == 1:
+            sx, sy, sz = s1x, s1y, s1z
+        else:
+            sx, sy, sz = s2x, s2y, s2z
+        allout = True
+        for v in range(3):
+            d = (T[f, v, 0] - x0x) * sx + (T[f, v, 1] - x0y) * sy + (T[f, v, 2] - x0z) * sz
+            if d > tol:
+                allout = False
+                break
+        if allout:
+            return True
+    return False
+
+
+@numba.njit(cache=True)
 def _relevant_3d(x0x, x0y, x0z, h, T, N, elems, e, zeta, exits, R, rel, pts):
     """3D analogue of _relevant_2d: the cone x0-e is bounded by the three planes through x0
     and the edges of e. Elements that survive those cheap tests are checked for overlap
     with the tetrahedron x0-e (crossings before e) or, with exits and vertices behind e's
-    plane, with the cone truncated at distance R (separating axes). pts: (7, 3) scratch."""
+    plane, with the cone truncated at distance R (separating axes). Behind e, an element
+    whose front faces x0 can only be entered, which changes the end of e's interval only
+    if some element whose back faces x0 (an exit) reaches behind e's plane in e's cone;
+    without one it is tested against the tetrahedron alone. pts: (7, 3) scratch."""
     nx = N[e, 0]
     ny = N[e, 1]
     nz = N[e, 2]
@@ -176,7 +201,31 @@ def _relevant_3d(x0x, x0y, x0z, h, T, N, elems, e, zeta, exits, R, rel, pts):
     s1x, s1y, s1z, ok1 = _side_plane(x0x, x0y, x0z, T, e, 1)
     s2x, s2y, s2z, ok2 = _side_plane(x0x, x0y, x0z, T, e, 2)
     sides = zeta > 0.0 and ok0 and ok1 and ok2
+    # Can a ray that entered e leave the solid within R? Only through an element whose
+    # back faces x0 (an exit) and that reaches behind e's plane inside e's cone. If none
+    # can, the interval e owns runs to R whatever it crosses after e, and an element whose
+    # front faces x0 matters only where it is crossed before e (the tetrahedron x0-e).
+    exit_after = False
+    if exits:
+        for q in range(elems.shape[0]):
+            b = elems[q]
+            if b == e:
+                continue
+            zb = ((x0x - T[b, 0, 0]) * N[b, 0] + (x0y - T[b, 0, 1]) * N[b, 1]
+                  + (x0z - T[b, 0, 2]) * N[b, 2])
+            if zb > -tol or zb <= -R:
+                continue
+            deep = False
+            for v in range(3):
+                if zeta + ((T[b, v, 0] - x0x) * nx + (T[b, v, 1] - x0y) * ny
+                           + (T[b, v, 2] - x0z) * nz) < -tol:
+                    deep = True
+            if deep and not (sides and _outside_a_side(x0x, x0y, x0z, T, b, s0x, s0y, s0z,
+                                                       s1x, s1y, s1z, s2x, s2y, s2z, tol)):
+                exit_after = True
+                break
     nrel = 0
+    backs_only = True   # every relevant element so far has its back to x0
     for q in range(elems.shape[0]):
         f = elems[q]
         if f == e:
@@ -199,30 +248,12 @@ def _relevant_3d(x0x, x0y, x0z, h, T, N, elems, e, zeta, exits, R, rel, pts):
                 front = False
         if above or ((not exits) and behind):
             continue
-        out = False
-        if sides:
-            for i in range(3):
-                if i == 0:
-                    sx, sy, sz = s0x, s0y, s0z
-                elif i == 1:
-                    sx, sy, sz = s1x, s1y, s1z
-                else:
-                    sx, sy, sz = s2x, s2y, s2z
-                allout = True
-                for v in range(3):
-                    d = ((T[f, v, 0] - x0x) * sx + (T[f, v, 1] - x0y) * sy
-                         + (T[f, v, 2] - x0z) * sz)
-                    if d > tol:
-                        allout = False
-                        break
-                if allout:
-                    out = True
-                    break
-        if out:
+        if sides and _outside_a_side(x0x, x0y, x0z, T, f, s0x, s0y, s0z, s1x, s1y, s1z,
+                                     s2x, s2y, s2z, tol):
             continue
         if sides:
             # tetrahedron x0 + t (V_i - x0), t = 1 (up to e) or R/zeta (the cone within R)
-            t = 1.0 if (front or not exits) else R / zeta
+            t = 1.0 if (front or not exits or (zf > tol and not exit_after)) else R / zeta
             if t <= 1e6:
                 pts[0, 0] = 0.0
                 pts[0, 1] = 0.0
@@ -238,6 +269,12 @@ def _relevant_3d(x0x, x0y, x0z, h, T, N, elems, e, zeta, exits, R, rel, pts):
                     continue
         rel[nrel] = f
         nrel += 1
+        if zf > -tol:
+            backs_only = False
+    # An exit before e ends nothing if no entry can come before it: with only elements
+    # whose back faces x0 left (and none that can end e's interval), none is relevant.
+    if backs_only and not exit_after:
+        return 0
     return nrel
 
 
