@@ -27,7 +27,7 @@ from .sa_radial import _MAXPIECE, _SIGMA3, _SUPPORT
 # ---------------------------------------------------------------------------------------
 @numba.njit(cache=True)
 def _triangle_3d(x0x, x0y, x0z, h, kid, T, N, elems, k, exits, order,
-                 cr_r, cr_t, cr_i, rel, bp, pco, pci, cpb, coff, pts, bpi, acc):
+                 cr_r, cr_t, cr_i, rel, bp, pco, pci, cpb, coff, pts, bpi, acc, prune):
     e = elems[k]
     R = _SUPPORT[kid] * h
     zero = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
@@ -88,7 +88,7 @@ def _triangle_3d(x0x, x0y, x0z, h, kid, T, N, elems, k, exits, order,
         r2 = _wrap(math.atan2(p2y, p2x) - thc)
         lo = min(r0, min(r1, r2))
         hi = max(r0, max(r1, r2))
-    nrel = _relevant_3d(x0x, x0y, x0z, h, T, N, elems, e, zeta, exits, R, rel, pts)
+    nrel = _relevant_3d(x0x, x0y, x0z, h, T, N, elems, e, zeta, exits, R, rel, pts, prune)
     nb = _azimuth_breaks(bp, lo, hi, thc, kid, h, zeta, c, (p0x, p0y, p1x, p1y, p2x, p2y),
                          (m0x, m0y, a0, m1x, m1y, a1, m2x, m2y, a2),
                          (t1x, t1y, t1z, t2x, t2y, t2z, nx, ny, nz), (x0x, x0y, x0z),
@@ -263,12 +263,11 @@ def sa_triangle_3d(x0x, x0y, x0z, h, kid, T, N, elems, k, exits, order):
     bpi = np.empty(8 + 12 * ne)
     acc = np.empty(12)
     return _triangle_3d(x0x, x0y, x0z, h, kid, T, N, elems, k, exits, order,
-                        cr_r, cr_t, cr_i, rel, bp, pco, pci, cpb, coff, pts, bpi, acc)
+                        cr_r, cr_t, cr_i, rel, bp, pco, pci, cpb, coff, pts, bpi, acc, True)
 
 
 @numba.njit(cache=True)
-def sa_elements_3d(x0x, x0y, x0z, h, kid, T, N, elems, exits, order, out):
-    """All triangles of elems at once: out[k, :] = sa_triangle_3d(..., k, ...) (ROW_3D)."""
+def _elements_3d(x0x, x0y, x0z, h, kid, T, N, elems, exits, order, out, prune):
     ne = elems.shape[0]
     order = min(max(order, 1), _MAXORDER)
     cr_r = np.empty(ne)
@@ -285,6 +284,20 @@ def sa_elements_3d(x0x, x0y, x0z, h, kid, T, N, elems, exits, order, out):
     acc = np.empty(12)
     for k in range(ne):
         res = _triangle_3d(x0x, x0y, x0z, h, kid, T, N, elems, k, exits, order,
-                           cr_r, cr_t, cr_i, rel, bp, pco, pci, cpb, coff, pts, bpi, acc)
+                           cr_r, cr_t, cr_i, rel, bp, pco, pci, cpb, coff, pts, bpi, acc, prune)
         for c in range(12):
             out[k, c] = res[c]
+
+
+@numba.njit(cache=True)
+def sa_elements_3d(x0x, x0y, x0z, h, kid, T, N, elems, exits, order, out):
+    """All triangles of elems at once: out[k, :] = sa_triangle_3d(..., k, ...) (ROW_3D)."""
+    _elements_3d(x0x, x0y, x0z, h, kid, T, N, elems, exits, order, out, True)
+
+
+@numba.njit(cache=True)
+def sa_elements_3d_traced(x0x, x0y, x0z, h, kid, T, N, elems, exits, order, out):
+    """:func:`sa_elements_3d` with every element that can reach a triangle's cone traced
+    along its rays, also those that cannot change which rays it owns (the reference of
+    tests/test_sa_edges.py; slower near open edges and corners)."""
+    _elements_3d(x0x, x0y, x0z, h, kid, T, N, elems, exits, order, out, False)

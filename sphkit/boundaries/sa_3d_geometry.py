@@ -184,14 +184,15 @@ def _outside_a_side(x0x, x0y, x0z, T, f, s0x, s0y, s0z, s1x, s1y, s1z, s2x, s2y,
 
 
 @numba.njit(cache=True)
-def _relevant_3d(x0x, x0y, x0z, h, T, N, elems, e, zeta, exits, R, rel, pts):
+def _relevant_3d(x0x, x0y, x0z, h, T, N, elems, e, zeta, exits, R, rel, pts, prune):
     """3D analogue of _relevant_2d: the cone x0-e is bounded by the three planes through x0
     and the edges of e. Elements that survive those cheap tests are checked for overlap
     with the tetrahedron x0-e (crossings before e) or, with exits and vertices behind e's
     plane, with the cone truncated at distance R (separating axes). Behind e, an element
     whose front faces x0 can only be entered, which changes the end of e's interval only
     if some element whose back faces x0 (an exit) reaches behind e's plane in e's cone;
-    without one it is tested against the tetrahedron alone. pts: (7, 3) scratch."""
+    without one it is tested against the tetrahedron alone (prune = False: these two
+    rules off, every element that can reach the cone is traced). pts: (7, 3) scratch."""
     nx = N[e, 0]
     ny = N[e, 1]
     nz = N[e, 2]
@@ -205,8 +206,8 @@ def _relevant_3d(x0x, x0y, x0z, h, T, N, elems, e, zeta, exits, R, rel, pts):
     # back faces x0 (an exit) and that reaches behind e's plane inside e's cone. If none
     # can, the interval e owns runs to R whatever it crosses after e, and an element whose
     # front faces x0 matters only where it is crossed before e (the tetrahedron x0-e).
-    exit_after = False
-    if exits:
+    exit_after = not prune
+    if exits and prune:
         for q in range(elems.shape[0]):
             b = elems[q]
             if b == e:
