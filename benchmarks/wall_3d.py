@@ -118,6 +118,7 @@ def main(argv=None):
     ap.add_argument("--scene", default="flushing-3d")
     ap.add_argument("--checkpoint", help="a run's checkpoint.h5 to take the state from")
     ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--steps", type=int, default=0, help="then time this many whole steps")
     a = ap.parse_args(argv)
     sim = Simulation(load_scene(a.scene))
     if a.checkpoint:
@@ -142,6 +143,31 @@ def main(argv=None):
             continue
         t = time_rows(sim, mask, a.repeat)
         print(f"{name:<16} {int(mask.sum()):>6} {t * 1e3:>8.2f} {t / mask.sum() * 1e6:>8.1f}")
+    if a.steps:
+        time_steps(sim, a.steps)
+
+
+def time_steps(sim, n):
+    """CPU time per whole step over n steps, and the share of the wall integrals in it."""
+    w = sim.runtime("walls")
+    spent = [0.0, 0]
+    run = w.run
+
+    def timed(action, F, R):
+        t0 = time.process_time()
+        run(action, F, R)
+        spent[0] += time.process_time() - t0
+        spent[1] += 1
+    w.run = timed
+    sim.step()                                  # compile what the state above did not
+    spent[:] = [0.0, 0]
+    t0 = time.process_time()
+    t_sim = sim.t
+    for _ in range(n):
+        sim.step()
+    t = time.process_time() - t0
+    print(f"{n} steps from t = {t_sim:.4g} s: {t / n * 1e3:.2f} ms CPU per step, of which wall integrals "
+          f"{spent[0] / n * 1e3:.2f} ms ({spent[1]} evaluations)")
 
 
 if __name__ == "__main__":

@@ -5,7 +5,10 @@ union at once (rows in the layout ``ROW_3D`` of :mod:`sphkit.boundaries.sa_integ
 where the maths is described). Geometry helpers are in
 :mod:`sphkit.boundaries.sa_3d_geometry`, the azimuthal breakpoints and the rays other
 elements may hide in :mod:`sphkit.boundaries.sa_3d_rays`, the polar-angle tables in
-:mod:`sphkit.boundaries.sa_3d_polar`.
+:mod:`sphkit.boundaries.sa_3d_polar`. Only the elements that can change which rays a
+triangle owns, or where its solid interval ends, are traced along its rays
+(:func:`sphkit.boundaries.sa_3d_geometry._relevant_3d`); :func:`sa_elements_3d_traced`
+traces every element that reaches the triangle's cone, the reference of that choice.
 """
 from __future__ import annotations
 
