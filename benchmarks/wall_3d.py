@@ -1,7 +1,7 @@
 """Time of the 3D semi-analytic wall integrals per evaluation, split by the path each row takes.
 
     NUMBA_NUM_THREADS=1 python benchmarks/wall_3d.py [--scene flushing-3d]
-        [--checkpoint runs/flushing-3d/checkpoint.h5] [--repeat 5]
+        [--checkpoint runs/flushing-3d/checkpoint.h5] [--repeat 5] [--steps 100]
 
 Loads the scene (its initial state, or the state of a run's checkpoint), then times
 ``SemiAnalyticRuntime.run("integrals")`` as a whole and, with every other row held, the
@@ -9,14 +9,14 @@ rows of each path of :func:`sphkit.boundaries.sa_rows._integrals_row`:
 
 * ``flat``: every near element on planes whose solids are apart (the plane table);
 * ``wedge``: right-angled edges between such planes (the edge table, sa_wedge);
-* ``edge-table``: open straight edges (the open-edge table, sa_edges), if present;
 * ``quadrature``: the angular quadrature of sa_3d, split into the rows with an open edge
   of a near element within the support (``quadrature-open``) and the others.
 
 Best of ``--repeat`` per figure, in CPU time of this process (``time.process_time``: with
 ``NUMBA_NUM_THREADS=1`` that is the compute time, less disturbed by other jobs on a busy
 machine than the wall time), ms per evaluation; the ``pec`` integrator evaluates once per
-step. Prints the CPU model and the load average.
+step. ``--steps N`` then times N whole steps (CPU per step, the wall integrals' share).
+Prints the CPU model and the load average.
 """
 from __future__ import annotations
 
@@ -68,14 +68,13 @@ def _open_edge_near(x, i, elems, T, open_edge, R):
 
 def classify(sim):
     """Path per fluid row: 'none' (held or no element in its cell), 'flat', 'wedge',
-    'edge-table', 'quadrature-open', 'quadrature'."""
+    'quadrature-open', 'quadrature'."""
     w = sim.runtime("walls")
     g = w.geometry
     A, B, T, N, PN, lo, inv, dims, off, idx = w._geo
     x = sim.F.x[: sim.n_fluid]
     held, _ = sim.held_masks()
     held = np.zeros(len(x), bool) if held is None else held
-    has_edge_path = hasattr(sa_rows, "_edge_path")
     paths = np.full(len(x), "none", dtype=object)
     for i in range(len(x)):
         c = wd.cell_of(x, i, lo, inv, dims)
@@ -89,9 +88,6 @@ def classify(sim):
                                   np.empty(MAX_PLANES), np.empty(MAX_PLANES, dtype=np.int64), partners)
         if planes > 0:
             paths[i] = "wedge" if (partners[:planes, 0] >= 0).any() else "flat"
-        elif has_edge_path and sa_rows._edge_path(x, i, elems, T, N, g.group, g.open_edge, w.R,
-                                                  w.edge_table.shape[0] > 2):
-            paths[i] = "edge-table"
         else:
             paths[i] = "quadrature-open" if _open_edge_near(x, i, elems, T, g.open_edge, w.R) else "quadrature"
     return paths
@@ -107,7 +103,6 @@ def time_rows(sim, rows_mask, repeat):
         t0 = time.process_time()
         sa_rows._integrals(w.n, sim.F.x, sim.F.v, held, *w._geo, w.h, w.kid, w.R, w.model.order,
                            w.geometry.group, w.geometry.open_edge, w.table, w.wedge,
-                           *((w.edge_table,) if hasattr(w, "edge_table") else ()),
                            np.ascontiguousarray(w.geometry.V), sim.R, 16 * numba.get_num_threads())
         best = min(best, time.process_time() - t0)
     return best
@@ -137,7 +132,7 @@ def main(argv=None):
     print(f"all wall integrals: {best * 1e3:.2f} ms per evaluation")
     print(f"{'path':<16} {'rows':>6} {'ms':>8} {'us/row':>8}")
     print(f"load average {os.getloadavg()[0]:.1f}; rows held or with no element near: {int((paths == 'none').sum())}")
-    for name in ("flat", "wedge", "edge-table", "quadrature-open", "quadrature"):
+    for name in ("flat", "wedge", "quadrature-open", "quadrature"):
         mask = paths == name
         if not mask.any():
             continue
