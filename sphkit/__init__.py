@@ -22,3 +22,7 @@ _os.environ.setdefault("NUMBA_THREADING_LAYER", "omp")
 _os.environ.setdefault("GOMP_SPINCOUNT", "30000")
 
 __version__ = "0.1.0"
+
+from . import compile_cache as _compile_cache
+
+_compile_cache.configure(__version__)    # numba's cache, one folder per source version

@@ -73,10 +73,9 @@ def implicit_phases(scene) -> tuple[int, ...]:
 
 # ---- numba: preconditioned conjugate gradients -----------------------------------------
 @numba.njit(cache=True)
-def _inverse(A):
-    """Inverse of a 1x1, 2x2 or 3x3 matrix (adjugate over determinant)."""
+def _inverse_into(A, out):
+    """out = the inverse of the 1x1, 2x2 or 3x3 matrix A (adjugate over determinant)."""
     d = A.shape[0]
-    out = np.empty_like(A)
     if d == 1:
         out[0, 0] = 1.0 / A[0, 0]
     elif d == 2:
@@ -93,7 +92,6 @@ def _inverse(A):
         for a in range(3):
             for b in range(3):
                 out[a, b] /= det
-    return out
 
 
 @numba.njit(cache=True)
@@ -104,7 +102,8 @@ def _diagonal_blocks(tau, S, B, Dm, D_inv):
         for a in range(d):
             for b in range(d):
                 Dm[k, a, b] = tau * B[k, a, b] + ((1.0 + tau * S[k]) if a == b else 0.0)
-        D_inv[k] = _inverse(Dm[k])
+        _inverse_into(Dm[k], D_inv[k])     # (in place: a row assignment would compile
+                                            # numba's shape-mismatch message, seconds of it)
 
 
 @numba.njit(cache=True)

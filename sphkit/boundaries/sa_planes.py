@@ -174,7 +174,8 @@ def _separate_planes_into(x, i, elems, A, B, T, N, group, open_edge, R, zetas, f
         no = 0                                 # the other planes: an edge may end on one
         for r in range(count):
             if r != q:
-                others[no] = planes[r]
+                for a in range(4):             # (element-wise: a row copy compiles numba's
+                    others[no, a] = planes[r, a]   # shape-mismatch message, seconds of it)
                 no += 1
         zetas[q] = _inside_one_plane(x, i, sub[:ns], A, B, T, N, group, open_edge, R, others, no)
         if zetas[q] < 0.0:

@@ -164,11 +164,11 @@ def _quadrature_by_dimension(x, i, h, kid, A, B, T, N, elems, order):
 @numba.njit(cache=True)
 def _integrals_row(i, x, v, A, B, T, N, PN, lo, inv, dims, off, idx, h, kid, R, order,
                    group, open_edge, tab, wedge, V, om, G, M, L, TL, TLn, zeta, uw, KB, KG, nz,
-                   work, iwork):
+                   work, iwork, partners):
     """The integrals of row i. Work arrays of the calling thread (no allocation per row
     on the tabulated path): work (2 MAX_PLANES + 1, 4) floats (planes, others, zetas),
-    iwork (3, MAX_PLANES + max(longest cell list, 2 MAX_PLANES)) integers (near elements;
-    firsts and the per-plane elements; partners)."""
+    iwork (2, MAX_PLANES + max(longest cell list, 2 MAX_PLANES)) integers (near elements;
+    firsts and the per-plane elements), partners (MAX_PLANES, 2) integers."""
     dim = x.shape[1]
     om[i] = 0.0
     L[i] = 0.0
@@ -192,7 +192,6 @@ def _integrals_row(i, x, v, A, B, T, N, PN, lo, inv, dims, off, idx, h, kid, R, 
         return
     zetas = work[2 * MAX_PLANES]
     firsts = iwork[1, :MAX_PLANES]
-    partners = iwork[2, : 2 * MAX_PLANES].reshape((MAX_PLANES, 2))
     planes = _separate_planes_into(x, i, elems, A, B, T, N, group, open_edge, R, zetas, firsts,
                                    partners, iwork[1, MAX_PLANES:], work[:MAX_PLANES],
                                    work[MAX_PLANES: 2 * MAX_PLANES])
@@ -246,6 +245,27 @@ def _integrals_row(i, x, v, A, B, T, N, PN, lo, inv, dims, off, idx, h, kid, R, 
             TLn[i, a, b] = TLn[i, b, a]
 
 
+@numba.njit(cache=True)
+def _clear_row(i, om, G, M, L, TL, TLn, zeta, uw, KB, KG, nz):
+    """Row i without wall terms: omega = 0, zeta = inf, every other field 0. (Loops, not
+    slice assignments: inside a prange body each slice assignment becomes a nested parfor,
+    seconds of compilation each.)"""
+    dim = G.shape[1]
+    om[i] = 0.0
+    L[i] = 0.0
+    zeta[i] = np.inf
+    KG[i] = 0.0
+    for a in range(dim):
+        G[i, a] = 0.0
+        uw[i, a] = 0.0
+        KB[i, a] = 0.0
+        nz[i, a] = 0.0
+        for b in range(dim):
+            M[i, a, b] = 0.0
+            TL[i, a, b] = 0.0
+            TLn[i, a, b] = 0.0
+
+
 @numba.njit(parallel=True, cache=True)
 def _integrals(n, x, v, held, A, B, T, N, PN, lo, inv, dims, off, idx, h, kid, R, order,
                group, open_edge, tab, wedge, V, out, chunks):
@@ -264,7 +284,8 @@ def _integrals(n, x, v, held, A, B, T, N, PN, lo, inv, dims, off, idx, h, kid, R
     chunks = min(n, chunks)
     for chunk in prange(chunks):
         work = np.empty((2 * MAX_PLANES + 1, 4))          # planes, others; zetas (last row)
-        iwork = np.empty((3, MAX_PLANES + max(longest, 2 * MAX_PLANES)), dtype=np.int64)
+        iwork = np.empty((2, MAX_PLANES + max(longest, 2 * MAX_PLANES)), dtype=np.int64)
+        partners = np.empty((MAX_PLANES, 2), dtype=np.int64)
         # strided: the rows near walls are spread over all chunks (in contiguous blocks
         # the rows near a wall, which hold all the work, would fall to few threads)
         for i in range(chunk, n, chunks):
@@ -272,19 +293,9 @@ def _integrals(n, x, v, held, A, B, T, N, PN, lo, inv, dims, off, idx, h, kid, R
             if held[i] or c < 0 or off[c + 1] == off[c]:       # held, or no element near
                 if om[i] == 0.0 and zeta[i] == np.inf:
                     continue        # cleared before (only this loop writes these rows)
-                om[i] = 0.0
-                L[i] = 0.0
-                zeta[i] = np.inf
-                G[i, :] = 0.0
-                M[i, :, :] = 0.0
-                TL[i, :, :] = 0.0
-                TLn[i, :, :] = 0.0
-                uw[i, :] = 0.0
-                KB[i, :] = 0.0
-                KG[i] = 0.0
-                nz[i, :] = 0.0
+                _clear_row(i, om, G, M, L, TL, TLn, zeta, uw, KB, KG, nz)
                 continue
             _integrals_row(i, x, v, A, B, T, N, PN, lo, inv, dims, off, idx, h, kid, R, order,
                            group, open_edge, tab, wedge, V, om, G, M, L, TL, TLn, zeta, uw, KB,
-                           KG, nz, work, iwork)
+                           KG, nz, work, iwork, partners)
 
