@@ -75,6 +75,36 @@ def _max_damping(n, alpha, beta, phase, c, TLn, KG, h, skip):
     return best
 
 
+def outlets_behind_walls(scene, geometry, grid) -> list[str]:
+    """Notices for outlet boxes that reach onto the solid side of a wall element.
+
+    Inside an outlet box the wall check lets particles pass (they are past an opening), so
+    a particle that goes through the wall where the box overlaps the solid is not
+    reported; the SA integrals of its neighbours on the fluid side count that region as
+    wall (V') while the particle is in it too, so their kernel sum exceeds 1 (flushing-2d
+    with its box 0.01 m below the opening: 2.0 at the grain that then went through the
+    wall). Tested on a lattice of spacing dx/4 over each box, within the element grid's
+    reach of the wall."""
+    out = []
+    step = 0.25 * scene.dx
+    for o in scene.outlets:
+        lo = np.maximum(np.asarray(o.lower, dtype=np.float64), np.asarray(scene.lower))
+        up = np.minimum(np.asarray(o.upper, dtype=np.float64), np.asarray(scene.upper))
+        if np.any(up <= lo):
+            continue
+        axes = [np.linspace(a, b, max(2, int(np.ceil((b - a) / step)) + 1)) for a, b in zip(lo, up)]
+        pts = np.stack([g.ravel() for g in np.meshgrid(*axes, indexing="ij")], axis=1)
+        d = wg.signed_distance(geometry, grid, pts)
+        behind = np.flatnonzero(d < -1e-9 * scene.dx)
+        if len(behind):
+            p = pts[behind[np.argmin(d[behind])]]
+            out.append(f"outlet {o.name!r}: its box reaches behind the wall ({len(behind)} of "
+                       f"{len(pts)} sample points on the solid side, e.g. x = {p.round(6).tolist()}): "
+                       f"a particle that goes through the wall there is not reported, and the "
+                       f"wall integrals of its neighbours count it twice; make the box end at "
+                       f"the opening")
+    return out
+
 
 class SemiAnalyticRuntime(Runtime):
     """Per-simulation state of a semi-analytic wall: the oriented geometry, its element
@@ -94,6 +124,7 @@ class SemiAnalyticRuntime(Runtime):
         wg.check_orientation(self.geometry, x0[~inside_outlets(s, x0)], self.R)
         sim.notices += self.geometry.notices
         self.grid = wg.ElementGrid.build(self.geometry, self.R)
+        sim.notices += outlets_behind_walls(s, self.geometry, self.grid)
         self.kid = kernel_id(sim.plan.kernel)
         self.table = plane_table(sim.plan.kernel, s.h, d)
         # the edge table (a 2 x 2 stand-in: none, edges take the quadrature)
