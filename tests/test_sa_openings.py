@@ -95,3 +95,30 @@ def test_a_particle_behind_the_wall_below_the_opening_is_reported(z):
     sim.F.x[i] = (0.4105, z)
     with pytest.raises(SimulationError, match="went through a wall"):
         sim.check()
+
+
+def test_the_bed_pressure_reference_is_not_a_buffer_particle():
+    """column_references: the lowest fluid particle above the bed top that is not
+    prescribed (an outlet buffer's particle: its pressure answers the imposed velocity);
+    a column with a bed but no free fluid takes the nearest column's."""
+    from sphkit.erosion import interface as itf
+    # columns of width 1: column 0 a bed grain, a buffer particle just above it and water
+    # higher up; column 1 a bed grain with only a buffer particle above; column 2 nothing
+    x = np.array([[0.5, 0.0], [0.5, 0.5], [0.5, 2.0], [1.5, 0.0], [1.5, 0.5]])
+    state = np.array([itf.HIDDEN, itf.ERODED, itf.FLUID, itf.HIDDEN, itf.FLUID], dtype=np.int32)
+    col = np.zeros(5, dtype=np.int64)
+    ncol = np.array([3, 1], dtype=np.int64)
+    itf.column_index(x, np.zeros(1), 1.0, ncol, 5, col)
+    top, low, topf = np.empty(3), np.empty(3, dtype=np.int64), np.empty(3)
+    itf.column_extremes(x, state, col, 5, top, low, topf)
+    assert low.tolist() == [1, 4, -1]                   # the buffer particles, as before
+    skip = np.array([False, True, False, False, True])
+    itf.column_references(x, state, col, 5, top, skip, ncol, low)
+    assert low.tolist() == [2, 2, -1]
+    p = np.array([0.0, -9.0e4, 1.0e3, 0.0, 6.0e4])      # buffer particles' spikes
+    out = np.zeros(5)
+    itf.bed_pressure(x, np.zeros((5, 2)), p, np.full(5, 1000.0), state, col, top, low, 5, 9.81,
+                     np.full(5, 1750.0), 0.05, out)
+    water = 1.0e3 + 1000.0 * 9.81 * (2.0 - 0.05)          # p_b + rho g (z_b - z_s)
+    assert out[0] == pytest.approx(water + 1750.0 * 9.81 * 0.05)
+    assert out[3] == pytest.approx(out[0])

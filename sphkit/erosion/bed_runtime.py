@@ -143,6 +143,10 @@ class SedimentRuntime(Runtime):
                      2.0 * self.h, self.bed.tolerance, self._new, self.partner)
         st[:] = self._new
         itf.column_extremes(F.x, st, self.col, n, self.top_bed, self.low_fluid, self.top_fluid)
+        _, prescribed = self.sim.held_masks()
+        if prescribed is not None and prescribed.any():   # the bed pressure's references
+            itf.column_references(F.x, st, self.col, n, self.top_bed, prescribed, self.ncol,
+                                  self.low_fluid)
         itf.column_normals(self.top_bed, self.ncol, self.inv_w, self.normals)
 
     def _interface(self, F):

@@ -41,7 +41,10 @@ grain at height z in column c,
 
 (b = b(c), g = -g_z, z_s = z_top + dx/2 the bed surface, half a spacing above the top
 grain's centre, u_b [m/s] the velocity of b; without a fluid in the column
-p = rho_sat g (z_s - z)). The velocity term is SPHERA's 1/2 rho_b |u_b - u_0|^2 with the
+p = rho_sat g (z_s - z)). b is never a prescribed particle (an outlet's buffer, whose
+velocity is imposed: its pressure answers that motion, in flushing-2d -89 to +61 kPa at
+the opening's buffer grains, which then set the pressure of the whole column beside the
+wall); a column without its own b takes the nearest column's (column_references). The velocity term is SPHERA's 1/2 rho_b |u_b - u_0|^2 with the
 grain at rest (u_0 = 0): the dynamic pressure of the fluid above the bed brought to rest
 on it (Bernoulli along the streamline from b to the stagnant bed). For a bed at rest
 under still water p_b + rho_b g (z_b - z_top) = rho_w g h_w and u_b = 0, which is eq. 13
@@ -101,6 +104,43 @@ def column_extremes(x, state, col, n, top_bed, low_fluid, top_fluid):
                 b = low_fluid[c]
                 if b < 0 or z < x[b, dim - 1]:
                     low_fluid[c] = i
+
+
+@numba.njit(cache=True)
+def column_references(x, state, col, n, top_bed, skip, ncol, low_fluid):
+    """The bed pressure's reference b(c) of each column among the rows not ``skip``ped
+    (prescribed rows: an outlet's buffer, whose velocity is imposed, so that its pressure
+    answers the imposed motion, not the water above the bed): the lowest such fluid particle
+    above the bed top; a column with a bed and none of its own takes that of the nearest
+    column along x (the same y row in 3D) that has one; failing both, low_fluid[c] is left
+    as column_extremes found it."""
+    dim = x.shape[1]
+    nc = top_bed.shape[0]
+    ref = np.full(nc, -1, dtype=np.int64)
+    for i in range(n):
+        s = state[i]
+        if skip[i] or not (s == FLUID or s == ERODED):
+            continue
+        c = col[i]
+        z = x[i, dim - 1]
+        if z >= top_bed[c] and (ref[c] < 0 or z < x[ref[c], dim - 1]):
+            ref[c] = i
+    nx = ncol[0]
+    for c in range(nc):
+        if ref[c] >= 0:
+            low_fluid[c] = ref[c]
+            continue
+        if not top_bed[c] > -np.inf:
+            continue
+        cx = c % nx
+        for k in range(1, nx):
+            lo, hi = cx - k, cx + k
+            if lo >= 0 and ref[c - k] >= 0:
+                low_fluid[c] = ref[c - k]
+                break
+            if hi < nx and ref[c + k] >= 0:
+                low_fluid[c] = ref[c + k]
+                break
 
 
 @numba.njit(cache=True)
