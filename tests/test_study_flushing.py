@@ -41,7 +41,7 @@ def test_at_resolution_sets_dx_t_end_buffer_and_bed_top(dx):
         assert phase.regions[1].upper[0] == pytest.approx(L + 3 * dx)
     assert all(r.upper[1] == pytest.approx(0.16) for r in sediment.regions)
     hole = [p for p in scene.walls.polyline if p[0] > L]            # the hole's floor and ceiling
-    assert len(hole) == 2 and all(p[0] == pytest.approx(L + 3 * dx) for p in hole)
+    assert len(hole) == 2 and all(p[0] == pytest.approx(L + 6 * dx) for p in hole)
     (xw, _), (xs, _) = phase_particles(scene)                     # no overlap at any dx
     assert xs[:, 1].max() + dx / 2 == pytest.approx(0.16)         # bed surface 0.16 m
     assert xw[:, 1].min() - dx / 2 == pytest.approx(0.16)

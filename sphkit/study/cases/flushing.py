@@ -101,9 +101,9 @@ class Flushing(ValidationCase):
                 if name == "sediment":
                     region["upper"][1] = BED_TOP
         raw["outlets"][0]["buffer"] = buffer
-        for point in raw["walls"]["polyline"]:                    # the hole through the wall
-            if point[0] > x_out + 1e-12:                          # is the buffer's length
-                point[0] = x_out + buffer
+        for point in raw["walls"]["polyline"]:                    # the hole through the wall:
+            if point[0] > x_out + 1e-12:                          # twice the buffer's length
+                point[0] = x_out + 2.0 * buffer
         return raw
 
     def error(self, run_path, scene):
