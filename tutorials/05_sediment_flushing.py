@@ -192,9 +192,12 @@ def flushing_scene(dx=DX, t_end=T_END):
         "gravity": {"g": [0.0, -9.81]},
         "output": {"dt": t_end / 4},
         "phases": {"water": water, "sediment": sediment},
+        # the opening is a hole through the wall, twice the buffer long (its floor and
+        # ceiling are walls); the outlet box is the hole's section (flushing-2d)
         "walls": {"model": "semi-analytic",
-                  "polyline": [[0.41, 0.20], [0.41, 1.0], [0.0, 1.0], [0.0, 0.0], [0.41, 0.0], [0.41, 0.10]]},
-        "outlets": [{"name": "bottom-outlet", "lower": [0.41, 0.09], "upper": [0.8, 0.21],
+                  "polyline": [[0.41 + 2 * buffer, 0.20], [0.41, 0.20], [0.41, 1.0], [0.0, 1.0],
+                               [0.0, 0.0], [0.41, 0.0], [0.41, 0.10], [0.41 + 2 * buffer, 0.10]]},
+        "outlets": [{"name": "bottom-outlet", "lower": [0.41, 0.10], "upper": [0.8, 0.20],
                      "discharge": 7.9e-3, "direction": [1.0, 0.0], "buffer": buffer}],
     }
 
