@@ -14,10 +14,12 @@ into classes, each with the particle (id, grain state, position):
 
 and the 1st / 99th percentiles of all. Then, per run, the pressure along the opening: in
 the reservoir strip 0.39 < x < 0.41 m, the largest |p - p_h| of bins dz = 0.01 m over
-0.10 < z < 0.20 m, p_h the median pressure of the bin over the run (a particle-scale
-spike shows, the level's slow fall does not), and a PNG of the pressure at t-plot with the
-colour range from the 1st to 99th percentiles, so that the bed's lithostatic gradient and
-the water's hydrostatic one show (``flushing_pressure_9s.png`` in --out).
+0.10 < z < 0.20 m, p_h the median pressure of the bin over the run (the level's fall,
+~2 kPa in 11 s, adds at most ~1 kPa), and a PNG of the pressure at t-plot with the colour
+range from the 0.5th to the 99.5th percentile (the spikes are a few dozen of ~2600
+particles; the 99th percentile already cuts off the bottom of the bed), so that the bed's
+lithostatic gradient and the water's hydrostatic one show (``flushing_pressure_9s.png``
+in --out).
 """
 from __future__ import annotations
 
@@ -101,9 +103,9 @@ def plot(runs, t_plot, out):
             f, t = run.frame(k), run.times[k]
         keep = (f["state"] != DRAINED) & (f["mass"] > 0)
         x, p = f["points"][keep], f["pressure"][keep] / 1e3
-        lo, hi = np.percentile(p, [1, 99])
+        lo, hi = np.percentile(p, [0.5, 99.5])
         sc = ax.scatter(x[:, 0], x[:, 1], c=p, s=5, cmap="viridis", vmin=lo, vmax=hi)
-        fig.colorbar(sc, ax=ax, label=f"pressure [kPa], 1-99 % ({lo:.1f} to {hi:.1f}); "
+        fig.colorbar(sc, ax=ax, label=f"pressure [kPa], 0.5-99.5 % ({lo:.1f} to {hi:.1f}); "
                                        f"all {p.min():.0f} to {p.max():.0f}")
         ax.set_aspect("equal")
         ax.set_xlim(-0.01, 0.45)
