@@ -32,6 +32,7 @@ class Fields(NamedTuple):
     vw: np.ndarray     # walls: extrapolated no-slip velocity [m/s]   (viscous + dummy walls)
     h: np.ndarray      # smoothing length [m]                         (plans with adaptive h)
     alpha: np.ndarray  # artificial-viscosity alpha_i [-]             (viscosity switch only)
+    omega: np.ndarray  # grad-h correction Omega_i [-]                (grad-h plans only)
 
 
 class Rates(NamedTuple):
@@ -61,19 +62,22 @@ class Rates(NamedTuple):
     KG: np.ndarray     # sum_e K3_e |min(u_n,e, 0)| [1/(m2 s)]
     nz: np.ndarray     # grad zeta, unit, into the fluid [-], (N, D)
     drift: np.ndarray  # x_i - x_i at the previous evaluation [m], (N, D)
+    rsum: np.ndarray   # grad-h: sum_j m_j W(r_ij, h_i) over the neighbours [kg/m3]
+    hsum: np.ndarray   # grad-h: sum_j m_j dW(r_ij, h_i)/dh_i over the neighbours [kg/m4]
 
 
 SCALAR, VECTOR, TENSOR = 0, 1, 2
 FIELD_SHAPES = {  # name -> rank: 0 scalar (N,), 1 vector (N, D), 2 tensor (N, D, D)
     "x": VECTOR, "v": VECTOR, "m": SCALAR, "rho": SCALAR, "p": SCALAR, "c": SCALAR,
     "phase": SCALAR, "e": SCALAR, "mu": SCALAR, "vw": VECTOR,
-    "h": SCALAR, "alpha": SCALAR,
+    "h": SCALAR, "alpha": SCALAR, "omega": SCALAR,
 }
 RATE_SHAPES = {
     "drho": SCALAR, "dv": VECTOR, "de": SCALAR, "xsph": VECTOR, "sw": SCALAR,
     "sp": SCALAR, "swp": SCALAR, "swr": VECTOR, "swv": VECTOR, "om": SCALAR,
     "G": VECTOR, "M": TENSOR, "L": SCALAR, "TL": TENSOR, "TLn": TENSOR, "zeta": SCALAR,
     "uw": VECTOR, "KB": VECTOR, "KG": SCALAR, "nz": VECTOR, "drift": VECTOR,
+    "rsum": SCALAR, "hsum": SCALAR,
 }
 ALWAYS = ("x", "v", "m", "rho", "p", "c", "phase", "drho", "dv")
 

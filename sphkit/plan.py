@@ -35,10 +35,12 @@ from .implicit import ImplicitViscosity, implicit_phases
 from .kernels import kernel_from_name
 from .periodic import PeriodicBox
 from .scene import Scene
-from .stages import EosOp, GatherStage, MapItem, MapStage, PairRule, RowStage, RuntimeStage
+from .stages import (EosOp, GatherStage, MapItem, MapStage, PairRule, RowStage, RuntimeStage,
+                     SummationStage)
 from .terms import BALANCE_TERMS, Gravity, Pair, PressureSmoothing, PressureSmoothingSum
 from .terms.smoothing import UNSCALED
 from .terms.cavitation import CavitationFloor
+from .terms.grad_h import SummationDensity
 from .viscosity_switch import viscosity_switch_of
 
 
@@ -65,6 +67,11 @@ class Plan:
     def adaptive(self) -> bool:
         """Per-particle smoothing lengths (some phase has h = "adaptive")."""
         return any(p.adaptive for p in self.scene.phases)
+
+    @property
+    def grad_h(self) -> bool:
+        """Per-particle smoothing lengths by grad-h SPH (the phases have h = "grad-h")."""
+        return any(p.grad_h for p in self.scene.phases)
 
     @property
     def support_radius(self) -> float:
@@ -137,6 +144,7 @@ class Plan:
             **({"periodic": list(s.periodic)} if self.box else {}),
             **({"adaptive_h": {p.name: p.eta or s.h_over_dx for p in s.phases if p.adaptive}}
                if self.adaptive else {}),
+            **({"h_scheme": "grad-h"} if self.grad_h else {}),
             "phases": self.phase_names, "stages": stages, "fields": sorted(self.fields),
             **({"updates": [_term_dict(self.implicit)]} if self.implicit is not None else {}),
             "notes": list(self.notes),
@@ -153,7 +161,9 @@ class Plan:
              *([f"  Adaptive h for {', '.join(p.name for p in s.phases if p.adaptive)}: "
                 f"h_i = eta (m_i/rho_i)^(1/{s.dimension}) with eta = "
                 f"{', '.join(f'{p.eta or s.h_over_dx:g}' for p in s.phases if p.adaptive)}; "
-                f"pair kernel (W(r, h_i) + W(r, h_j))/2 [Hernquist & Katz 1989]."]
+                + ("summation density solved with h by Newton iteration, Omega_i corrections "
+                   "[grad-h SPH: Springel & Hernquist 2002; Price 2012]." if self.grad_h else
+                   "pair kernel (W(r, h_i) + W(r, h_j))/2 [Hernquist & Katz 1989].")]
                if self.adaptive else []),
              f"  Time integration: {s.integrator}, CFL {s.cfl:g}; dt limited by sound speed, "
              f"force{' and viscosity' if 'mu' in self.fields else ''}.",
@@ -208,8 +218,10 @@ def balance_terms(a, b, h, g=(), adaptive=False) -> tuple:
     """The pair terms acting on fluid phase a from phase b (None: dummy wall particles),
     in registry order: each registered term declares itself from the two materials, less
     the ones phase a's scene table removes, plus the on-request ones it adds;
-    ``adaptive``: the plan has per-particle smoothing lengths."""
-    pair = Pair(a=a, b=b, h=h, g=tuple(g), adaptive=adaptive)
+    ``adaptive``: the plan has per-particle smoothing lengths (grad-h SPH where both
+    phases take it)."""
+    grad_h = b is not None and getattr(a, "grad_h", False) and getattr(b, "grad_h", False)
+    pair = Pair(a=a, b=b, h=h, g=tuple(g), adaptive=adaptive, grad_h=grad_h)
     terms = []
     for cls in BALANCE_TERMS:
         options = a.terms_add.get(cls.key)
@@ -239,6 +251,11 @@ def assemble(scene: Scene) -> Plan:
     fluid = tuple(range(nfp))
     everyone = tuple(range(len(names)))
 
+    grad_h = tuple(k for k, p in enumerate(phases) if p.grad_h)
+    if grad_h:
+        plan.stages.append(SummationStage("summation density", "fluid",
+                                          (PairRule(grad_h, grad_h, (SummationDensity(),)),),
+                                          zero=("rsum", "hsum")))
     eos_items = []
     for k, p in enumerate(phases):
         eos_items.append(MapItem((k,), EosOp(p.eos, "pressure")))
@@ -318,6 +335,8 @@ def assemble(scene: Scene) -> Plan:
         used.add("mu")
     if adaptive:
         used.add("h")
+    if grad_h:
+        used.add("omega")
     plan.fields |= used
     return plan
 

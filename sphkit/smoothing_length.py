@@ -14,6 +14,10 @@ phases keep the scene's h; the pair loops average the kernel over the pair's two
 (Hernquist & Katz 1989: W_ij = (W(r, h_i) + W(r, h_j)) / 2), so pairwise antisymmetry and
 with it the exact conservation of momentum and energy are kept.
 
+Grad-h (the phases have ``h = "grad-h"``): h is part of the state, solved with the
+summation density before each evaluation (:mod:`sphkit.grad_h`); the kernel lines are
+the same per-particle ones, and the pair terms take the one-sided kernel values.
+
 Neighbours with per-particle reach. A list built when the particles had lengths hb
 (largest H_b) keeps the pairs with
 
@@ -35,6 +39,7 @@ from __future__ import annotations
 import numpy as np
 
 from .errors import SimulationError
+from .grad_h import DensityIteration
 from .loops import cells
 from .neighbours import NeighbourList
 
@@ -51,6 +56,8 @@ class SmoothingLength:
         self.dim, self.h, self.kappa = dim, h, k.support
         self.support = plan.support_radius          # fixed: kappa h
         self.adaptive = plan.adaptive
+        self.grad_h = plan.grad_h
+        self.iteration = None          # grad-h: the density-h solve (sphkit.grad_h)
         if not self.adaptive:
             self.kernel_args = (1.0 / h, k.sigma(dim) / h**dim, k.sigma(dim) / h ** (dim + 1))
             return
@@ -63,16 +70,24 @@ class SmoothingLength:
         self.rows = np.concatenate(rows).astype(np.int64)
         self.eta = np.concatenate(eta)
         F.h[:] = h
-        self.update(F)
+        self._set_h(F)
+        if self.grad_h:
+            self.iteration = DensityIteration(self.rows, self.eta, dim, k)
+            F.omega[:] = 1.0
 
     def of_rows(self, F, rows) -> np.ndarray:
         """h of the adaptive ``rows`` from the current m and rho [m]."""
         return self.eta * (F.m[rows] / F.rho[rows]) ** (1.0 / self.dim)
 
     def update(self, F) -> None:
-        """Set F.h on the adaptive rows from the current density (nothing with fixed h).
-        Raises SimulationError if some rho <= 0 there (h undefined): the runner then
-        keeps the last good state, as for its own checks."""
+        """Set F.h on the adaptive rows from the current density (nothing with fixed h,
+        nor with grad-h, where h is part of the state and solved with the summation
+        density, :mod:`sphkit.grad_h`). Raises SimulationError if some rho <= 0 there (h
+        undefined): the runner then keeps the last good state, as for its own checks."""
+        if self.adaptive and not self.grad_h:
+            self._set_h(F)
+
+    def _set_h(self, F) -> None:
         if self.adaptive:
             h = self.of_rows(F, self.rows)
             if not np.all(np.isfinite(h)):
@@ -116,6 +131,8 @@ class SmoothingLength:
         (n,) array, recomputed from rho (so that it depends on the state alone)."""
         if not self.adaptive:
             return self.h
+        if self.grad_h:
+            return F.h[:n].copy()
         h = np.full(n, self.h)
         h[self.rows] = self.of_rows(F, self.rows)
         return h

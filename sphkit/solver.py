@@ -21,7 +21,7 @@ from .particles import initial_particles
 from .plan import Plan, assemble
 from .scene import Scene
 from .smoothing_length import SmoothingLength
-from .stages import GatherStage, RowStage, RuntimeStage
+from .stages import GatherStage, MapStage, RowStage, RuntimeStage, SummationStage
 from .threads import ThreadTuner
 from .verlet import VerletList
 from .timestep import time_step_limits
@@ -99,6 +99,10 @@ class Simulation:
         # smoothing) are rebuilt at every evaluation.
         self._pp = [_params(slots, 0.0) for slots in self._slots]
         self._dt_dependent = [any(_depends_on_dt(op) for op in slots) for slots in self._slots]
+        self._eos_stage = next(k for k, st in enumerate(self.plan.stages) if isinstance(st, MapStage))
+        # grad-h: h is state (the start of the next density-h iteration), so checkpoints
+        # and the last good state carry it.
+        self._state = STATE + (("h",) if self.smoothing.grad_h else ())
         self.t, self.step_count, self.dt_prev = 0.0, 0, 0.0
         self.diag = Diagnostics()
         # True while R holds the rates of the last evaluation and the state has not been
@@ -129,6 +133,9 @@ class Simulation:
             PP = _params(slots, dt) if self._dt_dependent[k] else self._pp[k]
             if isinstance(stage, RowStage):
                 fn(self.gather_rows(stage.targets), F, R, PP)
+            elif isinstance(stage, SummationStage):      # grad-h: rho and h solved together
+                self.smoothing.iteration.solve(self, fn, PP)
+                nl = self._neighbour_list()
             elif isinstance(stage, GatherStage):
                 for name in stage.zero:
                     getattr(R, name)[:] = 0.0
@@ -199,9 +206,10 @@ class Simulation:
         return np.flatnonzero(keep)
 
     def update_pressure(self):
-        """Recompute p, c from rho (stage 1), e.g. before writing a frame."""
-        PP = self._pp[0] if not self._dt_dependent[0] else _params(self._slots[0], self.dt_prev)
-        self.module.stage_0(self.F, self.R, PP, self.ranges)
+        """Recompute p, c from rho (the equation-of-state stage), e.g. before writing a frame."""
+        k = self._eos_stage
+        PP = self._pp[k] if not self._dt_dependent[k] else _params(self._slots[k], self.dt_prev)
+        getattr(self.module, f"stage_{k}")(self.F, self.R, PP, self.ranges)
 
     def held_masks(self):
         """(held, prescribed) masks over the fluid rows, or (None, None) if every particle
@@ -319,7 +327,7 @@ class Simulation:
             f"{value}")
 
     def save_good(self):
-        self._good = {k: getattr(self.F, k).copy() for k in STATE}
+        self._good = {k: getattr(self.F, k).copy() for k in self._state}
         self._good_runtimes = [rt.snapshot() for rt in self.runtimes]
         self._good_clock = (self.t, self.step_count, self.dt_prev)
         self._good_integrator = self.integrator.state(self)
@@ -335,7 +343,7 @@ class Simulation:
 
     # ---- state for checkpoints ------------------------------------------------------
     def state(self) -> tuple[dict, dict]:
-        arrays = {k: getattr(self.F, k).copy() for k in STATE}
+        arrays = {k: getattr(self.F, k).copy() for k in self._state}
         for rt in self.runtimes:
             arrays.update(rt.state())
         if self.integrator.reuses_rates and self.rates_current:
@@ -347,7 +355,7 @@ class Simulation:
                         "dt_first": self._dt_first}
 
     def load_state(self, arrays: dict, clock: dict):
-        for k in STATE:
+        for k in self._state:
             if arrays[k].shape != getattr(self.F, k).shape:
                 raise ValueError(f"checkpoint field {k} has shape {arrays[k].shape}, "
                                  f"expected {getattr(self.F, k).shape}")

@@ -3,6 +3,7 @@ code generator (:mod:`sphkit.loops.fused`). No numerics here.
 
 - :class:`GatherStage`: for each target particle i (fluid or walls), sum over neighbours j;
   each :class:`PairRule` says which terms act when phase(i) and phase(j) are in its sets.
+  :class:`SummationStage`: one the grad-h iteration runs (sphkit.grad_h).
 - :class:`MapStage`: per-particle operations over phase ranges (particle terms, EOS).
 - :class:`RowStage`: for each target row i, blocks of per-row terms under a guard on a
   field of row i (e.g. a wall within the support), each block's terms in phase rules
@@ -33,6 +34,13 @@ class GatherStage:
     @property
     def terms(self):
         return [t for r in self.rules for t in r.terms]
+
+
+@dataclass(frozen=True)
+class SummationStage(GatherStage):
+    """The neighbour sums of grad-h SPH's summation density (a gather stage): the solver
+    hands it to the density-h iteration (:mod:`sphkit.grad_h`), which runs it over the
+    rows not yet converged, instead of running it once."""
 
 
 @dataclass(frozen=True)

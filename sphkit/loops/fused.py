@@ -44,6 +44,8 @@ import sys
 from ..fields import FIELD_SHAPES, RATE_SHAPES, TENSOR, VECTOR, Fields, Rates
 from ..stages import EosOp, GatherStage, MapStage, RowStage, RuntimeStage
 from . import generated
+from .pair_kernel import KERNEL_VALUES, kernel_adaptive as _kernel_adaptive, \
+    kernel_fixed as _kernel_fixed, kernel_one_sided as _kernel_one_sided
 
 VECTOR_FIELDS = {k for k, v in {**FIELD_SHAPES, **RATE_SHAPES}.items() if v == VECTOR}
 TENSOR_FIELDS = {k for k, v in {**FIELD_SHAPES, **RATE_SHAPES}.items() if v == TENSOR}
@@ -162,31 +164,6 @@ def _pair_vector(dim, imp, period):
     return lines
 
 
-def _kernel_fixed(f_alias, df_alias, I3):
-    """w, dw of the pair with the plan's one h: q = r / h, w = sigma_D/h^D W(q),
-    dw = sigma_D/h^(D+1) W'(q) (inv_h, wfac, dwfac are arguments of the loop)."""
-    return [f"{I3}q = r * inv_h",
-            f"{I3}w = wfac * {f_alias}(q) if live else 0.0",
-            f"{I3}dw = dwfac * {df_alias}(q) if live else 0.0"]
-
-
-def _powers(name, dim):
-    return " * ".join([name] * dim)
-
-
-def _kernel_adaptive(f_alias, df_alias, dim, I2, I3):
-    """(row lines, pair lines) of the kernel-averaged pair kernel with per-particle h
-    (Hernquist & Katz 1989): W_ij = (W(r, h_i) + W(r, h_j))/2 and its r-derivative, h from
-    field ``h``; ``wfac`` is sigma_D here (the factors are made per particle)."""
-    row = [f"{I2}h_i = F_h[i]", f"{I2}ih_i = 1.0 / h_i", f"{I2}wf_i = wfac * {_powers('ih_i', dim)}",
-           f"{I2}dwf_i = wf_i * ih_i"]
-    pair = [f"{I3}h_j = F_h[j]", f"{I3}ih_j = 1.0 / h_j", f"{I3}wf_j = wfac * {_powers('ih_j', dim)}",
-            f"{I3}q = r * ih_i", f"{I3}qj = r * ih_j",
-            f"{I3}w = 0.5 * (wf_i * {f_alias}(q) + wf_j * {f_alias}(qj)) if live else 0.0",
-            f"{I3}dw = 0.5 * (dwf_i * {df_alias}(q) + wf_j * ih_j * {df_alias}(qj)) if live else 0.0"]
-    return row, pair
-
-
 def _gather_source(k, stage: GatherStage, dim, imp, kernel_bodies, n_phases, param_index,
                    period=None, adaptive=False):
     """One function: the field arrays bound to locals, then a ``prange`` over the target
@@ -208,11 +185,17 @@ def _gather_source(k, stage: GatherStage, dim, imp, kernel_bodies, n_phases, par
           f"{I2}pi = F_phase[i]", f"{I2}x_i = {_value('x', 'i', dim)}"]
     L += [f"{I2}{f}_i = {_value(f, 'i', dim)}" for f in reads]
     L += [f"{I2}a_{f} = {_zero(f, dim)}" for f in writes]
+    wanted = {v for t in terms for v in t.kernel}
+    if wanted - set(KERNEL_VALUES):
+        raise KeyError(f"unknown kernel values {sorted(wanted - set(KERNEL_VALUES))} "
+                       f"(known: {', '.join(KERNEL_VALUES)})")
     if adaptive:
         row_lines, pair_lines = _kernel_adaptive(f_alias, df_alias, dim, I2, I3)
         L += row_lines
     else:
         pair_lines = _kernel_fixed(f_alias, df_alias, I3)
+    if wanted - {"w", "dw"}:        # else the text is the one of the symmetric kernel alone
+        pair_lines = _kernel_one_sided(f_alias, df_alias, dim, adaptive, I3)
     L += [f"{I2}for jj in range(off[i], off[i + 1]):", f"{I3}j = idx[jj]", f"{I3}pj = F_phase[j]"]
     L += [I3 + line for line in _pair_vector(dim, imp, period)]
     # No branch on the distance, so that LLVM can vectorise the loop over j: the kernel
@@ -233,7 +216,8 @@ def _gather_source(k, stage: GatherStage, dim, imp, kernel_bodies, n_phases, par
         L += [f"{I4}{f}_j = {_value(f, 'j', dim)}" for f in needed]
         for term in rule.terms:
             argv = ", ".join(f"{f}_i, {f}_j" for f in term.reads)
-            call = f"{imp(term.body)}(dx, r, w, dw, P{param_index[id(term)]}, {argv})"
+            kv = "".join(f"{v}, " for v in term.kernel)
+            call = f"{imp(term.body)}(dx, r, {kv}P{param_index[id(term)]}, {argv})"
             if len(term.writes) == 1:
                 L.append(f"{I4}{_accumulate('a_' + term.writes[0], call, term.writes[0])}")
             else:

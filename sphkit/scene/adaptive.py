@@ -1,46 +1,64 @@
 """Scene keys of the per-particle smoothing length (``[phases.<name>] h``, ``eta``).
 
-``h = "adaptive"``: the phase's smoothing length follows its density,
-h_i = eta (m_i / rho_i)^(1/D) (sphkit.smoothing_length; docs/variable_h.md), with eta
-[-] defaulting to the scene's ``numerics.h_over_dx`` (on the initial lattice, where
-m_i / rho_i = dx^D, h_i is then the scene's h, so that a run with adaptive h starts from
-the same state as the run with fixed h). ``h = "fixed"`` (default): the scene's h.
+``h = "adaptive"``: the phase's smoothing length follows its integrated density,
+h_i = eta (m_i / rho_i)^(1/D), with kernel-averaged pair terms (sphkit.smoothing_length;
+docs/variable_h.md). ``h = "grad-h"``: grad-h SPH, the summation density
+rho_i = sum_j m_j W(r_ij, h_i) solved together with h_i = eta (m_i / rho_i)^(1/D) and the
+Omega_i corrections (Springel & Hernquist 2002; Price 2012; sphkit.grad_h). eta [-]
+defaults to the scene's ``numerics.h_over_dx`` (on the initial lattice, where
+m_i / rho_i = dx^D, the integrated-density scheme's h_i is then the scene's h).
+``h = "fixed"`` (default): the scene's h.
 
-Refused with adaptive h (the loader names the phase and the key): walls (the wall models'
-integrals and dummy layers are built for one h), pressure smoothing, laminar viscosity and
-delta-SPH (their h-dependent parameters are per plan, not per pair).
+Refused with per-particle h (the loader names the phase and the key): walls (the wall
+models' integrals and dummy layers are built for one h), pressure smoothing, laminar
+viscosity and delta-SPH (their h-dependent parameters are per plan, not per pair). With
+grad-h also: a scene whose fluid phases do not all take grad-h (the summation density
+of a grad-h particle sums over every fluid neighbour, and the pair terms need Omega at
+both ends), and the viscosity switch (its source term reads d rho/dt, which grad-h phases
+do not integrate).
 """
 from __future__ import annotations
 
 from .errors import Checker
 
-MODES = ("fixed", "adaptive")
+MODES = ("fixed", "adaptive", "grad-h")
 
 
 def smoothing_length(c: Checker) -> dict:
     """The phase's ``h`` and ``eta`` keys as Phase values (h_mode, eta; eta 0: default)."""
     mode = c.get("h", str, "fixed", choices=MODES)
     eta = c.get("eta", float, 0.0, positive=True)
-    if c.has("eta") and mode != "adaptive":
-        c.error("eta", "no eta with h = 'fixed' (eta is the factor of h = 'adaptive')", eta)
+    if c.has("eta") and mode not in ("adaptive", "grad-h"):
+        c.error("eta", "no eta with h = 'fixed' (eta is the factor of h = 'adaptive' or 'grad-h')", eta)
     return {"h_mode": mode or "fixed", "eta": eta or 0.0}
 
 
 def check_adaptive(top: Checker, phases, walls) -> None:
     """Refuse what does not work with per-particle h, naming the phase and the key."""
+    modes = {p.h_mode for p in phases if p is not None}
     for p in phases:
-        if p is None or p.h_mode != "adaptive":
+        if p is None or p.h_mode == "fixed":
+            if p is not None and "grad-h" in modes:
+                top.problems.add(f"phases.{p.name}.h", "expected 'grad-h' (another phase has h = 'grad-h', "
+                                                       "which needs every fluid phase in grad-h), got 'fixed'")
             continue
-        where = f"phases.{p.name}"
+        where, mode = f"phases.{p.name}", p.h_mode
+        if mode == "adaptive" and "grad-h" in modes:
+            top.problems.add(f"{where}.h", "expected 'grad-h' (another phase has h = 'grad-h', which "
+                                           "needs every fluid phase in grad-h), got 'adaptive'")
         if walls is not None:
             top.problems.add(f"{where}.h", f"expected 'fixed' with walls (the {walls.model} walls "
-                                           f"are built for the scene's one h), got 'adaptive'")
+                                           f"are built for the scene's one h), got {mode!r}")
         if p.pressure_smoothing > 0:
-            top.problems.add(f"{where}.pressure_smoothing", "expected 0 with h = 'adaptive' (the smoothing "
+            top.problems.add(f"{where}.pressure_smoothing", f"expected 0 with h = {mode!r} (the smoothing "
                                                              "uses the scene's h)")
         if p.viscosity > 0:
-            top.problems.add(f"{where}.viscosity", "expected 0 with h = 'adaptive' (laminar "
+            top.problems.add(f"{where}.viscosity", f"expected 0 with h = {mode!r} (laminar "
                                                    "viscosity uses the scene's h)")
         if "delta-sph" in p.terms_add:
-            top.problems.add(f"{where}.terms.add.delta-sph", "expected no delta-SPH with h = "
-                                                             "'adaptive' (it uses the scene's h)")
+            top.problems.add(f"{where}.terms.add.delta-sph", f"expected no delta-SPH with h = "
+                                                             f"{mode!r} (it uses the scene's h)")
+        if mode == "grad-h" and "viscosity-switch" in p.terms_add:
+            top.problems.add(f"{where}.terms.add.viscosity-switch",
+                             "expected no viscosity switch with h = 'grad-h' (its source term reads "
+                             "d rho/dt, which a grad-h phase does not integrate)")

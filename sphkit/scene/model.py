@@ -67,13 +67,19 @@ class Phase:
     terms_add: dict = field(default_factory=dict)   # term key -> its options (on-request terms)
     terms_remove: tuple[str, ...] = ()              # term keys left out for this phase
     deposit: "Deposit | None" = None                # a point energy deposit (energy laws)
-    h_mode: str = "fixed"            # "adaptive": h_i = eta (m_i/rho_i)^(1/D) (sphkit.scene.adaptive)
+    h_mode: str = "fixed"            # "adaptive" / "grad-h": h_i = eta (m_i/rho_i)^(1/D) (sphkit.scene.adaptive)
     eta: float = 0.0                 # its factor [-]; 0: the scene's h_over_dx
     cavitation_pressure: float | None = None   # pressure floor [Pa] (sphkit.terms.cavitation)
 
     @property
     def adaptive(self) -> bool:
-        return self.h_mode == "adaptive"
+        """Per-particle h (either scheme: "adaptive" or "grad-h")."""
+        return self.h_mode in ("adaptive", "grad-h")
+
+    @property
+    def grad_h(self) -> bool:
+        """Per-particle h by grad-h SPH (summation density; sphkit.grad_h)."""
+        return self.h_mode == "grad-h"
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -4,10 +4,16 @@ A *pair term* gives the contribution of neighbour j to particle i. Its numba bod
 function of scalars and small tuples (no arrays, so no allocation or reference counting
 in the inner loop):
 
-    body(dx, r, w, dw, P, a_i, a_j, b_i, b_j, ...) -> contribution(s)
+    body(dx, r, <kernel values>, P, a_i, a_j, b_i, b_j, ...) -> contribution(s)
 
 - ``dx``: the tuple x_i - x_j [m] (length D), ``r`` = |dx| > 0 [m],
-- ``w`` = W(r, h) [1/m^D], ``dw`` = dW/dr [1/m^(D+1)], so grad_i W_ij = dw dx / r,
+- the kernel values the term names in :attr:`Term.kernel`, in that order; default
+  ``("w", "dw")``: ``w`` = W_ij [1/m^D], ``dw`` = dW_ij/dr [1/m^(D+1)] of the pair's
+  symmetric kernel (the plan's one h, or with per-particle h the kernel average
+  (W(r, h_i) + W(r, h_j))/2), so grad_i W_ij = dw dx / r. With per-particle h a term may
+  instead name the one-sided values ``w_i`` = W(r, h_i), ``dw_i`` = dW(r, h_i)/dr,
+  ``w_j``, ``dw_j`` (with h_j) and ``dwdh_i`` = dW(r, h_i)/dh_i [1/m^(D+1)] (grad-h SPH,
+  :mod:`sphkit.terms.grad_h`); with one h these equal ``w`` and ``dw``,
 - ``P``: the term's parameters, a float64 array from :meth:`Term.params`,
 - then the values at i and at j of each field named in ``reads``, in that order
   (vector fields as D-tuples),
@@ -44,13 +50,15 @@ class Pair:
     ``b`` (a scene :class:`~sphkit.scene.Phase`; None for dummy wall particles); ``h`` the
     smoothing length [m]; ``g`` the scene's gravity [m/s2] (D components, () if none);
     ``adaptive``: the plan has per-particle h (field ``h``; sphkit.smoothing_length), so
-    a term that needs a length takes h_ij = (h_i + h_j)/2 from it instead of ``h``."""
+    a term that needs a length takes h_ij = (h_i + h_j)/2 from it instead of ``h``;
+    ``grad_h``: by grad-h SPH (every fluid phase then takes it; sphkit.grad_h)."""
 
     a: Any
     b: Any
     h: float
     g: tuple = ()
     adaptive: bool = False
+    grad_h: bool = False
 
     @property
     def wall(self) -> bool:
@@ -97,6 +105,7 @@ class Term:
     mode: ClassVar[str] = "add"           # particle terms: "add" to or "set" the writes
     reads: ClassVar[tuple[str, ...]] = ()
     writes: ClassVar[tuple[str, ...]] = ()
+    kernel: ClassVar[tuple[str, ...]] = ("w", "dw")   # pair terms: the kernel values the body takes
     body: ClassVar[Any] = None            # numba dispatcher
     equation: ClassVar[str] = ""          # one line for `sphkit plan`
     reference: ClassVar[str] = ""

@@ -33,7 +33,8 @@ class Continuity(Term):
 
     @classmethod
     def declare(cls, pair, options):
-        """Within a phase and against wall particles, but not in a phase with adaptive h."""
+        """Within a phase and against wall particles, but not in a phase with adaptive h
+        (nor grad-h: there rho is the summation density)."""
         return None if pair.across or _adaptive(pair) else cls()
 
 
@@ -68,6 +69,8 @@ class ContinuityVolume(Term):
         d ln rho_i/dt = -div v does not depend on the neighbours' density, so a particle
         at a rarefied edge (a blast's centre, a gas front) is not driven to rho <= 0 by
         denser neighbours as it is by the mass form."""
+        if pair.grad_h:
+            return None
         return cls() if pair.across or _adaptive(pair) else None
 
 

@@ -60,8 +60,14 @@ class PressureGradient(Term):
 
     @classmethod
     def declare(cls, pair, options):
-        """Every pair but one across a water-sediment interface."""
-        return None if pair.interface else cls()
+        """Every pair but one across a water-sediment interface; grad-h pairs take the
+        grad-h form (:class:`~sphkit.terms.grad_h.PressureGradientGradH`)."""
+        if pair.interface:
+            return None
+        if pair.grad_h:
+            from .grad_h import PressureGradientGradH
+            return PressureGradientGradH()
+        return cls()
 
 
 @dataclass(frozen=True, kw_only=True)
