@@ -25,13 +25,15 @@ from sphkit.scene import load_scene
 from sphkit.study.case import get_case
 import sphkit.study.cases  # noqa: F401  (registers the cases)
 
-MODES = {"fixed": [], "adaptive": None}
+MODES = ("fixed", "adaptive", "grad-h")
 
 
 def _sets(case, mode):
+    if mode not in MODES:
+        raise SystemExit(f"--modes: expected some of {', '.join(MODES)}, got {mode!r}")
     if mode == "fixed":
         return []
-    return [f"phases.{p}.h=adaptive" for p in case]
+    return [f"phases.{p}.h={mode}" for p in case]
 
 
 def sedov(dx, mode, out, extra=()):
@@ -51,6 +53,7 @@ def sedov(dx, mode, out, extra=()):
     if status == "ok":
         row.update(case.error(summary.path, scene))
         row["particles"] = summary.fluid_particles
+        row["stepping_s"] = round(summary.wall_seconds - summary.compile_seconds, 1)
         row.update(signed_radius_errors(out, dx))
     return row
 
