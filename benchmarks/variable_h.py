@@ -31,9 +31,7 @@ MODES = ("fixed", "adaptive", "grad-h")
 def _sets(case, mode):
     if mode not in MODES:
         raise SystemExit(f"--modes: expected some of {', '.join(MODES)}, got {mode!r}")
-    if mode == "fixed":
-        return []
-    return [f"phases.{p}.h={mode}" for p in case]
+    return [f"phases.{p}.h={mode}" for p in case]      # explicit: explosion-vacuum-2d is adaptive
 
 
 def sedov(dx, mode, out, extra=()):
@@ -78,8 +76,9 @@ def vacuum(dx, mode, out, extra=()):
     try:
         summary = Runner(scene, out, overwrite=True).run()
         status, particles = "ok", summary.fluid_particles
+        stepping = round(summary.wall_seconds - summary.compile_seconds, 1)
     except SimulationError as exc:
-        status, particles = f"stopped: {exc}", None
+        status, particles, stepping = f"stopped: {exc}", None, None
     wall = time.perf_counter() - t0
     with open_run(out) as run:
         first, last, t = run.frame(0), run.frame(-1), float(run.times[-1])
@@ -91,7 +90,7 @@ def vacuum(dx, mode, out, extra=()):
     r0 = np.linalg.norm(first["points"][:, :2], axis=1).max()
     r = np.linalg.norm(last["points"][:, :2], axis=1)
     return {"case": "vacuum", "dx": dx, "mode": mode, "status": status, "t": t,
-            "particles": particles, "wall_s": round(wall, 1),
+            "particles": particles, "wall_s": round(wall, 1), "stepping_s": stepping,
             "front_over_escape_max": float((r.max() - r0) / t / escape),
             "front_over_escape_p99": float((np.percentile(r, 99) - r0) / t / escape),
             "energy_drift": float(energy[1] / energy[0] - 1)}
