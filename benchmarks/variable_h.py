@@ -1,5 +1,6 @@
-"""Fixed against adaptive smoothing length on the blast cases: the study case's scene at
-each dx, run to its end into a scratch folder, its error metrics and the wall time.
+"""Fixed against per-particle smoothing length (``--modes fixed,adaptive,grad-h``) on the
+blast cases: the study case's scene at each dx, run to its end into a scratch folder, its
+error metrics, the wall time and the stepping time (wall less the first step).
 
     PYTHONPATH=$PWD python benchmarks/variable_h.py sedov --dx 0.02,0.01 --out /tmp/vh
     PYTHONPATH=$PWD python benchmarks/variable_h.py vacuum --dx 0.01,0.005 --out /tmp/vh
