@@ -1,5 +1,6 @@
-"""Fixed against adaptive smoothing length on the blast cases: the study case's scene at
-each dx, run to its end into a scratch folder, its error metrics and the wall time.
+"""Fixed against per-particle smoothing length (``--modes fixed,adaptive,grad-h``) on the
+blast cases: the study case's scene at each dx, run to its end into a scratch folder, its
+error metrics, the wall time and the stepping time (wall less the first step).
 
     PYTHONPATH=$PWD python benchmarks/variable_h.py sedov --dx 0.02,0.01 --out /tmp/vh
     PYTHONPATH=$PWD python benchmarks/variable_h.py vacuum --dx 0.01,0.005 --out /tmp/vh
@@ -25,13 +26,13 @@ from sphkit.scene import load_scene
 from sphkit.study.case import get_case
 import sphkit.study.cases  # noqa: F401  (registers the cases)
 
-MODES = {"fixed": [], "adaptive": None}
+MODES = ("fixed", "adaptive", "grad-h")
 
 
 def _sets(case, mode):
-    if mode == "fixed":
-        return []
-    return [f"phases.{p}.h=adaptive" for p in case]
+    if mode not in MODES:
+        raise SystemExit(f"--modes: expected some of {', '.join(MODES)}, got {mode!r}")
+    return [f"phases.{p}.h={mode}" for p in case]      # explicit: explosion-vacuum-2d is adaptive
 
 
 def sedov(dx, mode, out, extra=()):
@@ -51,6 +52,7 @@ def sedov(dx, mode, out, extra=()):
     if status == "ok":
         row.update(case.error(summary.path, scene))
         row["particles"] = summary.fluid_particles
+        row["stepping_s"] = round(summary.wall_seconds - summary.compile_seconds, 1)
         row.update(signed_radius_errors(out, dx))
     return row
 
@@ -75,8 +77,9 @@ def vacuum(dx, mode, out, extra=()):
     try:
         summary = Runner(scene, out, overwrite=True).run()
         status, particles = "ok", summary.fluid_particles
+        stepping = round(summary.wall_seconds - summary.compile_seconds, 1)
     except SimulationError as exc:
-        status, particles = f"stopped: {exc}", None
+        status, particles, stepping = f"stopped: {exc}", None, None
     wall = time.perf_counter() - t0
     with open_run(out) as run:
         first, last, t = run.frame(0), run.frame(-1), float(run.times[-1])
@@ -88,7 +91,7 @@ def vacuum(dx, mode, out, extra=()):
     r0 = np.linalg.norm(first["points"][:, :2], axis=1).max()
     r = np.linalg.norm(last["points"][:, :2], axis=1)
     return {"case": "vacuum", "dx": dx, "mode": mode, "status": status, "t": t,
-            "particles": particles, "wall_s": round(wall, 1),
+            "particles": particles, "wall_s": round(wall, 1), "stepping_s": stepping,
             "front_over_escape_max": float((r.max() - r0) / t / escape),
             "front_over_escape_p99": float((np.percentile(r, 99) - r0) / t / escape),
             "energy_drift": float(energy[1] / energy[0] - 1)}
