@@ -87,16 +87,32 @@ def berm(r):
     past = np.flatnonzero(x - WIDTH / 2 >= L - 1e-9)
     keep = []
     for k in past:
-        if z[k] <= FLOOR:
+        if z[k] <= FLOOR or (keep and x[k] - x[keep[-1]] > 1.5 * WIDTH):   # floor bare, or a column without bed
             break
         keep.append(k)
     if len(keep) < 2:
         return None
     xs, zs = x[keep], z[keep]
     slope = np.polyfit(xs, zs, 1)[0]
-    return {"from": float(xs[0] - WIDTH / 2), "to": float(xs[-1] + WIDTH / 2), "columns": len(keep),
+    half = xs < 0.5 * (L + DUCT_END)          # the duct's upstream half, away from its exit
+    slope_up = np.polyfit(xs[half], zs[half], 1)[0] if half.sum() >= 2 else np.nan
+    return {"slope_up_deg": float(np.degrees(np.arctan(slope_up))),"from": float(xs[0] - WIDTH / 2), "to": float(xs[-1] + WIDTH / 2), "columns": len(keep),
             "mean": float(zs.mean()), "min": float(zs.min()), "max": float(zs.max()),
             "slope_deg": float(np.degrees(np.arctan(slope))), "x": xs, "z": zs}
+
+
+def sediment_top(r, lower=-0.1):
+    """(x, z) per 2h column (the interface columns' grid, from the domain's lower x) of the
+    highest sediment grain not drained, in any state: eroded grains that are flagged but
+    have hardly moved (750 Pa s) keep the bed's shape, where bed_profile (bed grains only)
+    dips by two rows whenever the top grains are flagged eroded."""
+    f = r["frame"]
+    vertical = 1 if np.allclose(f["points"][:, 2], 0.0) else 2
+    keep = (f["phase"] == 1) & (f["state"] != DRAINED) & (f["mass"] > 0)
+    x, z = f["points"][keep, 0].astype(float), f["points"][keep, vertical].astype(float)
+    k = np.floor((x - lower) / WIDTH).astype(int)
+    cols = np.unique(k)
+    return lower + (cols + 0.5) * WIDTH, np.array([z[k == c].max() for c in cols])
 
 
 def surface(r):
@@ -126,6 +142,11 @@ def report(old, duct, r3, command):
     rbig, rrms, rn = difference(res(duct), res(old))
     lines += ["", f"Bed profile difference duct - old: {big:.2f} cm largest / {rms:.2f} cm rms over "
               f"{n} common columns; in the reservoir (x < {L} m): {rbig:.2f} / {rrms:.2f} cm ({rn} columns).", ""]
+    xs, zs = sediment_top(duct)
+    past = xs - WIDTH / 2 >= L - 1e-9
+    lines.append(f"Top sediment grain in any state (eroded included, drained not) per column, duct run, "
+                 f"x = {xs[past][0]:.4f}-{xs[past][-1]:.4f} m: " + " ".join(f"{v:.3f}" for v in zs[past])
+                 + f"; least-squares slope {np.degrees(np.arctan(np.polyfit(xs[past], zs[past], 1)[0])):+.1f} deg.")
     b = berm(duct)
     if b is None:
         lines.append("Past the intake: fewer than two columns with bed above the duct floor (no berm).")
@@ -133,7 +154,8 @@ def report(old, duct, r3, command):
         lines.append(f"Past the intake (duct columns, x >= 0.425 m): bed above the duct floor from x = {b['from']:.4f} to "
                      f"{b['to']:.4f} m ({b['columns']} columns, {b['to'] - b['from']:.3f} m); top grain "
                      f"{b['min']:.3f}-{b['max']:.3f} m, mean {b['mean']:.3f} m (t = 0: 0.155 m); "
-                     f"least-squares slope {b['slope_deg']:+.1f} deg.")
+                     f"least-squares slope {b['slope_deg']:+.1f} deg ({b['slope_up_deg']:+.1f} deg over the duct's "
+                     f"upstream half, x < {0.5 * (L + DUCT_END):.2f} m).")
     for label, r in (("flushing-2d", old), ("flushing-duct-2d", duct)):
         xs, zs = surface(r)
         lines.append(f"Water surface {label} (top water particle per {WIDTH} m bin, x < {L} m): "
@@ -168,6 +190,8 @@ def plot(old, duct, r3, out):
         if r3 is not None:
             ax.step(r3["x"], r3["z"], where="mid", color="C2", lw=1.5,
                     label=f"flushing-duct-3d bed (y-mean), t = {r3['t']:.3g} s")
+        ax.step(*sediment_top(duct), where="mid", color="C0", lw=1, ls="--",
+                label="flushing-duct-2d top sediment grain, any state (eroded included)")
         for r, c, label in ((old, "C3", "flushing-2d"), (duct, "C0", "flushing-duct-2d")):
             xs, zs = surface(r)
             ax.plot(xs, zs, color=c, ls=":", lw=1.5, label=f"{label} water surface")
@@ -176,6 +200,7 @@ def plot(old, duct, r3, out):
         ax.set_ylabel("z [m]")
     f = duct["frame"]
     alive = f["mass"] > 0
+    dots = []
     for phase, state_sel, c, label in ((0, None, "#9ecae1", "water"), (1, "bed", "#a6761d", "bed grains"),
                                        (1, "moving", "#e7298a", "eroded grains")):
         sel = alive & (f["phase"] == phase)
@@ -183,7 +208,8 @@ def plot(old, duct, r3, out):
             sel &= f["state"] <= 1
         elif state_sel == "moving":
             sel &= f["state"] == 2
-        axes[1].scatter(f["points"][sel, 0], f["points"][sel, 1], s=6, c=c, label=f"duct run: {label}", zorder=0)
+        pts = axes[1].scatter(f["points"][sel, 0], f["points"][sel, 1], s=6, c=c, zorder=0)
+        dots.append((pts, f"duct run: {label}"))
     axes[0].set_xlim(-0.01, 0.66)
     axes[0].set_ylim(0.0, 0.85)
     axes[0].set_title("Sediment flushing: bed profile and water surface, with and without the outlet duct")
@@ -192,7 +218,7 @@ def plot(old, duct, r3, out):
     axes[1].set_ylim(0.0, 0.22)
     axes[1].set_aspect("equal")
     axes[1].set_title(f"intake and duct, particles of flushing-duct-2d at t = {duct['t']:.3g} s", fontsize=9)
-    axes[1].legend(fontsize=6, loc="lower left", ncol=2)
+    axes[1].legend([d for d, _ in dots], [t for _, t in dots], fontsize=7, loc="lower left")
     fig.tight_layout()
     fig.savefig(out, dpi=120)
     plt.close(fig)

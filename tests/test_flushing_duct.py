@@ -92,13 +92,21 @@ def test_flushing_duct_3d_counts():
 
 
 @pytest.mark.slow
-def test_flushing_duct_3d_smoke():
-    """20 steps of the 3D duct case (~1 s a step on one busy core): finite, nothing
-    through a wall, mass balance to round-off, the bed starts eroding."""
-    sim = Simulation(load_scene("flushing-duct-3d"))
-    for _ in range(20):
-        sim.step()
-        sim.check()
-    o = sim.runtime("outlets")
-    assert abs(o.mass_in_domain() + o.drained_mass() - o.initial_mass) < 1e-13 * o.initial_mass
-    assert np.isfinite(sim.F.v).all() and sim.runtime("sediment").counts()["eroded"] > 0
+def test_flushing_duct_3d_to_0_2_s(tmp_path):
+    """The 3D duct case to 0.2 s (~2000 steps, 20-30 min on one busy core): it completes
+    (no particle through a wall: the runner stops on one), the mass balance closes, water
+    leaves at the duct's far end at about q0 t (the buffer's start-up: at 0.2 s q0 t is
+    47 particle volumes, 10 % is 5 of them), nothing leaves the duct through floor or roof."""
+    from sphkit.io import open_run
+    from sphkit.runner import Runner
+    from sphkit.validation.flushing import mass_balance_error, outlet_history
+    summary = Runner(load_scene("flushing-duct-3d", ["numerics.t_end=0.2"]), tmp_path).run()
+    assert summary.t == pytest.approx(0.2)
+    hist = outlet_history(tmp_path / "run.vtkhdf", "bottom-outlet")
+    assert mass_balance_error(hist) < 1e-12
+    assert hist["volume"][-1] == pytest.approx(2.37e-4 * 0.2, rel=0.1)
+    with open_run(tmp_path / "run.vtkhdf") as run:
+        f = run.frame(-1)
+    x = f["points"][f["mass"] > 0].astype(np.float64)
+    duct, z = _duct_rows(x, 2)
+    assert (z[duct] > FLOOR).all() and (z[duct] < ROOF).all()
