@@ -10,6 +10,7 @@ from sphkit.scene import load_scene
 from sphkit.solver import Simulation
 
 L, DUCT_END, FLOOR, ROOF = 0.41, 0.61, 0.10, 0.20      # reservoir length, duct [m]
+WALLS_END = DUCT_END + 0.06     # floor and roof run on past the buffer's start (scene header)
 BUFFER = 0.03
 DX = 0.01
 
@@ -75,7 +76,7 @@ def test_flushing_duct_2d_smoke():
 
 def test_flushing_duct_3d_counts():
     """3 layers of the 2D section (3 x 3510 particles), the duct's floor and roof in the
-    wall mesh on top of flushing-3d's."""
+    wall mesh, run on from flushing-3d's hole to 0.06 m past the buffer's start."""
     sim = Simulation(load_scene("flushing-duct-3d"))
     n, bed = _expected_counts()
     assert sim.n == sim.n_fluid == 3 * n
@@ -88,7 +89,7 @@ def test_flushing_duct_3d_counts():
     for level, normal in ((FLOOR, 1.0), (ROOF, -1.0)):      # two triangles each, normals into the duct
         on = np.all(np.isclose(g.T[:, :, 2], level), axis=1) & (g.T[:, :, 0].min(axis=1) >= L - 1e-12)
         assert on.sum() == 2 and np.allclose(g.N[on], [0.0, 0.0, normal])
-        assert np.isclose(g.T[on][:, :, 0].max(), DUCT_END)
+        assert np.isclose(g.T[on][:, :, 0].max(), WALLS_END)
 
 
 @pytest.mark.slow

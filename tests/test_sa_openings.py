@@ -122,3 +122,16 @@ def test_the_bed_pressure_reference_is_not_a_buffer_particle():
     water = 1.0e3 + 1000.0 * 9.81 * (2.0 - 0.05)          # p_b + rho g (z_b - z_s)
     assert out[0] == pytest.approx(water + 1750.0 * 9.81 * 0.05)
     assert out[3] == pytest.approx(out[0])
+
+
+@pytest.mark.parametrize("name", ["flushing-2d", "flushing-3d", "flushing-duct-2d", "flushing-duct-3d"])
+def test_the_flushing_outlet_boxes_stay_in_the_hole(name):
+    """Every flushing scene: the outlet box samples no point on a wall's solid side
+    (sphkit.boundaries.sa_runtime.outlets_behind_walls, the check Simulation runs)."""
+    from sphkit.boundaries import make_boundary
+    from sphkit.boundaries import wall_geometry as wg
+    from sphkit.boundaries.sa_runtime import outlets_behind_walls
+    s = load_scene(name)
+    R = kernel_from_name(s.kernel).support * s.h
+    geometry = make_boundary(s, R).geometry
+    assert outlets_behind_walls(s, geometry, wg.ElementGrid.build(geometry, R)) == []
