@@ -170,16 +170,7 @@ def _integrals_row(i, x, v, A, B, T, N, PN, lo, inv, dims, off, idx, h, kid, R, 
     iwork (2, MAX_PLANES + max(longest cell list, 2 MAX_PLANES)) integers (near elements;
     firsts and the per-plane elements), partners (MAX_PLANES, 2) integers."""
     dim = x.shape[1]
-    om[i] = 0.0
-    L[i] = 0.0
-    KG[i] = 0.0
-    for a in range(dim):
-        G[i, a] = 0.0
-        KB[i, a] = 0.0
-        for b in range(dim):
-            M[i, a, b] = 0.0
-            TL[i, a, b] = 0.0
-            TLn[i, a, b] = 0.0
+    _clear_row(i, om, G, M, L, TL, TLn, zeta, uw, KB, KG, nz)
     m, zeta[i], nearest = _near_elements_into(x, i, A, B, T, PN, dim, lo, inv, dims, off, idx, R,
                                               iwork[0])
     elems = iwork[0, :m]
