@@ -10,7 +10,8 @@ of its Python sources,
     <base>/sphkit-<version>-<sha256 of sphkit/**/*.py, 12 hex digits>
 
 with ``<base>`` = ``$NUMBA_CACHE_DIR`` if set, else ``$SPHKIT_CACHE_DIR/numba`` (default
-``~/.cache/sphkit/numba``). Any change of the sources starts an empty folder (one cold
+``~/.cache/sphkit/numba``); ``$NUMBA_CACHE_DIR`` is then set to that folder (numba
+re-reads its settings from the environment, and child processes inherit it). Any change of the sources starts an empty folder (one cold
 start); folders of other versions unused for :data:`STALE_DAYS` days are removed. Hashing
 the ~150 files takes about 20 ms at import.
 """
@@ -59,8 +60,13 @@ def configure(version: str) -> Path:
     decorated: numba picks a function's cache folder when it is decorated)."""
     from numba.core import config
 
-    base = cache_base()
-    folder = base / f"sphkit-{version}-{source_digest()}"
+    name = f"sphkit-{version}-{source_digest()}"
+    inherited = os.environ.get("NUMBA_CACHE_DIR", "")
+    if inherited and Path(inherited).name == name:       # set by a parent sphkit process
+        base, folder = Path(inherited).parent, Path(inherited)
+    else:
+        base = cache_base()
+        folder = base / name
     try:
         fresh = not folder.exists()
         folder.mkdir(parents=True, exist_ok=True)
@@ -69,5 +75,8 @@ def configure(version: str) -> Path:
         return folder                      # unwritable: numba falls back to its own places
     if fresh:
         _prune(base, folder)
+    # numba re-reads its configuration from the environment whenever the environment has
+    # changed, so the folder goes there too (and child processes inherit it)
+    os.environ["NUMBA_CACHE_DIR"] = str(folder)
     config.CACHE_DIR = str(folder)
     return folder

@@ -77,3 +77,24 @@ def test_only_stale_folders_of_other_versions_are_pruned(tmp_path):
     compile_cache._prune(tmp_path, keep)
     assert keep.exists() and recent.exists() and other.exists()
     assert not old.exists()
+
+
+def test_the_folder_survives_numba_rereading_its_environment():
+    """numba reloads its configuration from os.environ whenever that changed; a fused
+    module compiled after such a reload must still cache in this version's folder."""
+    from numba.core import config
+    ours = config.CACHE_DIR
+    os.environ["SPHKIT_TEST_ENV_CHANGE"] = str(time.time())
+    try:
+        config.reload_config()
+        assert config.CACHE_DIR == ours
+    finally:
+        del os.environ["SPHKIT_TEST_ENV_CHANGE"]
+        config.reload_config()
+
+
+def test_a_child_process_uses_the_parents_folder():
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]))
+    out = subprocess.run([sys.executable, "-c", "import sphkit, numba; print(numba.core.config.CACHE_DIR)"],
+                         env=env, capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == numba.core.config.CACHE_DIR
