@@ -179,8 +179,8 @@ def plot(old, duct, r3, out):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     fig, axes = plt.subplots(2, 1, figsize=(9, 8.5), gridspec_kw={"height_ratios": [1.3, 1]})
-    walls_duct = np.array([[0.61, 0.20], [0.41, 0.20], [0.41, 1.0], [0.0, 1.0], [0.0, 0.0], [0.41, 0.0],
-                           [0.41, 0.10], [0.61, 0.10]])
+    from sphkit.scene import load_scene
+    walls_duct = np.asarray(load_scene("flushing-duct-2d").walls.polyline)   # as the scene has them
     for ax in axes:
         ax.plot(*walls_duct.T, color="k", lw=1.5, label="flushing-duct-2d walls")
         ax.plot([0.41, 0.41], [0.10, 0.20], color="0.6", lw=1, ls="--", label="intake (flushing-2d's opening)")
