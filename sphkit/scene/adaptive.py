@@ -37,15 +37,14 @@ def check_adaptive(top: Checker, phases, walls) -> None:
     """Refuse what does not work with per-particle h, naming the phase and the key."""
     modes = {p.h_mode for p in phases if p is not None}
     for p in phases:
-        if p is None or p.h_mode == "fixed":
-            if p is not None and "grad-h" in modes:
-                top.problems.add(f"phases.{p.name}.h", "expected 'grad-h' (another phase has h = 'grad-h', "
-                                                       "which needs every fluid phase in grad-h), got 'fixed'")
+        if p is None:
             continue
         where, mode = f"phases.{p.name}", p.h_mode
-        if mode == "adaptive" and "grad-h" in modes:
+        if mode != "grad-h" and "grad-h" in modes:
             top.problems.add(f"{where}.h", "expected 'grad-h' (another phase has h = 'grad-h', which "
-                                           "needs every fluid phase in grad-h), got 'adaptive'")
+                                           f"needs every fluid phase in grad-h), got {mode!r}")
+        if mode == "fixed":
+            continue
         if walls is not None:
             top.problems.add(f"{where}.h", f"expected 'fixed' with walls (the {walls.model} walls "
                                            f"are built for the scene's one h), got {mode!r}")

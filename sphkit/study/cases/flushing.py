@@ -19,7 +19,8 @@ Resolution rewrite (``at_resolution``), so that only dx differs along the ladder
 * the bed top is 0.16 m at every dx (the scene's 0.165 m rounds to 0.16 m on its own
   dx = 0.01 m lattice; at dx = 0.005 m the bed's top row would overlap the water's);
 * the outlet buffer is 3 dx long (the scene's 0.03 m at dx = 0.01 m), so it exceeds the
-  kernel support 2.5 dx at every dx; its water and bed regions follow.
+  kernel support 2.5 dx at every dx; its water and bed regions follow, and the hole
+  through the right wall (the scene's 0.06 m) is twice the buffer's length.
 At dx = 0.02 m the reservoir (0.41 m) holds 20.5 columns: the last column sits 1.5 dx
 from the right wall, not dx/2.
 """
