@@ -406,6 +406,20 @@ def test_overrides_create_nested_tables():
     assert raw["a"] == {"b": {"c": {"d": [1, 2]}}}
 
 
+def test_override_wildcard_sets_every_table_at_its_level():
+    base = _base()
+    base["phases"]["air"] = {"eos": {"law": "ideal-gas"}}
+    raw = apply_overrides(base, ["phases.*.h=grad-h", "phases.*.eos.gamma=1.4"], SRC)
+    assert [raw["phases"][n]["h"] for n in ("water", "air")] == ["grad-h", "grad-h"]
+    assert raw["phases"]["air"]["eos"]["gamma"] == 1.4
+    assert raw["phases"]["water"]["eos"]["gamma"] == 1.4
+    for item in ("phases.*=1", "nothing.*.a=1"):
+        with pytest.raises(SceneError, match=r"'\*' must stand for existing tables"):
+            apply_overrides(_base(), [item], SRC)
+    with pytest.raises(SceneError, match=r"--set numerics.dx.\*.a: dx is not a table"):
+        apply_overrides(_base(), ["numerics.dx.*.a=1"], SRC)
+
+
 def test_override_creating_an_unknown_key_is_rejected():
     for item, key in (("numerics.dtx=0.1", "numerics.dtx"), ("solver.threads=2", "solver"),
                       ("phases.water.eos.gama=7", "phases.water.eos"),

@@ -139,16 +139,33 @@ def override_keys(sets, where: str) -> dict[str, str]:
 
 
 def apply_overrides(raw: dict, sets: list[str], where: str) -> dict:
-    """Apply ``key.path=value`` overrides (values in TOML syntax, bare words as strings)."""
+    """Apply ``key.path=value`` overrides (values in TOML syntax, bare words as strings).
+
+    A ``*`` part stands for every table at that level that exists: ``phases.*.h=grad-h``
+    sets ``h`` in every phase."""
     raw = copy.deepcopy(raw)
     for item in sets:
         parts, value = split_override(item, where)
         key = ".".join(parts)
-        node = raw
-        for part in parts[:-1]:
-            node = node.setdefault(part, {})
-            if not isinstance(node, dict):
-                raise SceneError(f"{where}: --set {_plain(key)}: {part} is not a table")
-        node[parts[-1]] = _parse_value(value, where, key)
+        _set_path(raw, parts, _parse_value(value, where, key), where, key)
     check_depth(raw, where)
     return raw
+
+
+def _set_path(node: dict, parts: list[str], value, where: str, key: str) -> None:
+    head, rest = parts[0], parts[1:]
+    if head == "*":
+        tables = [v for v in node.values() if isinstance(v, dict)]
+        if not rest or not tables:
+            raise SceneError(f"{where}: --set {_plain(key)}: '*' must stand for existing tables "
+                             f"followed by a key (e.g. phases.*.h)")
+        for table in tables:
+            _set_path(table, rest, copy.deepcopy(value), where, key)
+        return
+    if not rest:
+        node[head] = value
+        return
+    child = node.setdefault(head, {})
+    if not isinstance(child, dict):
+        raise SceneError(f"{where}: --set {_plain(key)}: {head} is not a table")
+    _set_path(child, rest, value, where, key)

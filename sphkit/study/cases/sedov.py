@@ -33,7 +33,9 @@ class SedovBlast(ValidationCase):
                "min_internal_energy": "smallest e over all particles and frames [J/kg]"}
     reference = ("similarity solution (sphkit.validation.sedov: quadratures of the Sedov ODEs, "
                  "alpha = 0.98407, xi0 = 1.00402, R(0.1 s) = 0.3175 m)")
-    notes = ("Fixed h = 1.3 dx, artificial conductivity (Price 2008); the deposit is the 12 "
+    docs_vary = ("phases.*.h=adaptive,grad-h",)
+    notes = ("Fixed h = 1.3 dx (variants: the kernel-averaged adaptive h and grad-h SPH, "
+             "docs/variable_h.md), artificial conductivity (Price 2008); the deposit is the 12 "
              "lattice particles within 2 dx of the centre "
              "(e0 = E / (12 rho0 dx^2)). The mid-height radius is biased outward and the peak "
              "inward by a fraction of the shock width (sphkit/validation/radial.py).")

@@ -21,7 +21,7 @@ class VacuumExpansion(ValidationCase):
              "2 c0/(gamma - 1) (README: 2696 m/s at dx = 5 mm, 1969 m/s with fixed h). "
              "The energy drift measures the time integration. dx = 1.25 mm (19,200 particles) "
              "took about 2 minutes per run here and is left out of the default ladder.")
-    docs_vary = ("numerics.integrator=symplectic,euler", "phases.charge.h=adaptive,fixed")
+    docs_vary = ("numerics.integrator=symplectic,euler", "phases.charge.h=adaptive,fixed,grad-h")
 
     def at_resolution(self, raw, dx):
         """Polar layout: n_radial = R/dx particles across the radius, 3x as many around."""
