@@ -212,7 +212,10 @@ def test_uniform_periodic_lattice_gives_the_kernel_lattice_sums_and_omega_near_o
     (lambda raw: raw["phases"]["cold"].update(h="fixed"), r"phases\.cold\.h: expected 'grad-h'"),
     (lambda raw: raw["phases"]["cold"].update(h="adaptive"), r"phases\.cold\.h: expected 'grad-h'"),
     (lambda raw: raw.update(walls={"model": "dummy-particles", "lower": [0.0, 0.0], "upper": [0.7, 1.0],
-                                   "fluid": "gas"}), r"phases\.gas\.h: expected 'fixed' with walls"),
+                                   "fluid": "gas"}), r"phases\.gas\.h: expected 'fixed' or 'adaptive' with semi-analytic"),
+    (lambda raw: raw.update(walls={"model": "semi-analytic", "lower": [0.0, 0.0], "upper": [0.7, 1.0],
+                                   "fluid": "gas"}),
+     r"phases\.gas\.h: .*'grad-h' with semi-analytic walls: its summation density has no wall share"),
     (lambda raw: raw["phases"]["gas"].update(terms={"add": {"viscosity-switch": {}}}),
      r"phases\.gas\.terms\.add\.viscosity-switch: expected no viscosity switch"),
 ])

@@ -253,7 +253,8 @@ def test_fixed_h_results_unchanged_by_an_unused_adaptive_key():
 
 
 @pytest.mark.parametrize("key,value,match", [
-    ("walls", None, r"phases\.gas\.h: expected 'fixed' with walls"),
+    ("walls", None, r"phases\.gas\.h: expected 'fixed' or 'adaptive' with semi-analytic walls "
+                    r"\('adaptive' with dummy-particles walls"),
     ("viscosity", 1.0, r"phases\.gas\.viscosity: expected 0 with h = 'adaptive'"),
     ("pressure_smoothing", 0.1, r"phases\.gas\.pressure_smoothing: expected 0"),
     ("eta_fixed", None, r"phases\.gas\.eta: expected no eta with h = 'fixed'"),

@@ -82,17 +82,20 @@ def _add_beta(i, v, V, N, e, k3, KB, KG):
 
 
 @numba.njit(cache=True)
-def _add_flat_plane(i, e, zeta, weight, v, V, N, tab, R, om, G, M, L, TL, TLn, KB, KG):
-    """weight x the infinite-plane integrals of element e's plane at distance zeta."""
+def _add_flat_plane(i, e, zeta, weight, s, v, V, N, tab, R, om, G, M, L, TL, TLn, KB, KG):
+    """weight x the infinite-plane integrals of element e's plane at distance zeta, for a
+    row whose smoothing length is h_i = h/s (the table's h: columns scale as s^0, s, s^2,
+    s^2, s^0, s^0, s^3 at zeta s, the kernel being W(r, h) = f(r/h)/h^D)."""
     dim = N.shape[1]
-    k, w = _plane_row(tab, zeta, R)
+    k, w = _plane_row(tab, zeta * s, R)
+    s2 = s * s
     r0 = (1.0 - w) * tab[k, 0] + w * tab[k + 1, 0]
-    r1 = (1.0 - w) * tab[k, 1] + w * tab[k + 1, 1]
-    r2 = (1.0 - w) * tab[k, 2] + w * tab[k + 1, 2]
-    r3 = (1.0 - w) * tab[k, 3] + w * tab[k + 1, 3]
+    r1 = ((1.0 - w) * tab[k, 1] + w * tab[k + 1, 1]) * s
+    r2 = ((1.0 - w) * tab[k, 2] + w * tab[k + 1, 2]) * s2
+    r3 = ((1.0 - w) * tab[k, 3] + w * tab[k + 1, 3]) * s2
     r4 = (1.0 - w) * tab[k, 4] + w * tab[k + 1, 4]
     r5 = (1.0 - w) * tab[k, 5] + w * tab[k + 1, 5]
-    r6 = (1.0 - w) * tab[k, 6] + w * tab[k + 1, 6]
+    r6 = ((1.0 - w) * tab[k, 6] + w * tab[k + 1, 6]) * (s2 * s)
     om[i] += weight * r0
     L[i] += weight * r2
     _add_beta(i, v, V, N, e, weight * r6, KB, KG)
@@ -106,11 +109,16 @@ def _add_flat_plane(i, e, zeta, weight, v, V, N, tab, R, om, G, M, L, TL, TLn, K
 
 
 @numba.njit(cache=True)
-def _add_wedge_plane(i, ea, eb, sa, sb, v, V, N, tab, wedge, R, vals, om, G, M, L, TL, TLn,
+def _add_wedge_plane(i, ea, eb, sa, sb, s, v, V, N, tab, wedge, R, vals, om, G, M, L, TL, TLn,
                      KB, KG):
     """Plane a's share at a right-angled edge with plane b (sa_wedge), in the frame
-    (n_a, n_b, t = n_a x n_b); its beta term as the quadrature path takes it."""
+    (n_a, n_b, t = n_a x n_b); its beta term as the quadrature path takes it. h_i = h/s
+    as in :func:`_add_flat_plane` (columns 1-2 scale as s, 3-4 as s^2)."""
+    sa = sa * s
+    sb = sb * s
     wedge_values(wedge, sa, sb, R, vals)
+    for c in range(1, 5):
+        vals[c] *= s if c < 3 else s * s
     na, nb = N[ea], N[eb]
     t = (na[1] * nb[2] - na[2] * nb[1], na[2] * nb[0] - na[0] * nb[2], na[0] * nb[1] - na[1] * nb[0])
     om[i] += vals[0]
@@ -122,7 +130,7 @@ def _add_wedge_plane(i, ea, eb, sa, sb, v, V, N, tab, wedge, R, vals, om, G, M, 
             TLn[i, a, b] += vals[4] * na[a] * na[b]
             M[i, a, b] += (vals[5] * na[a] * na[b] + vals[6] * nb[a] * nb[b] + vals[7] * t[a] * t[b]
                            + vals[8] * (na[a] * nb[b] + nb[a] * na[b]))
-    _add_beta(i, v, V, N, ea, vals[4] * _plane_value(tab, sa, R, 7), KB, KG)
+    _add_beta(i, v, V, N, ea, vals[4] * _plane_value(tab, sa, R, 7) * s, KB, KG)
 
 
 def _quadrature(x, i, h, kid, A, B, T, N, elems, order):
@@ -162,14 +170,16 @@ def _quadrature_by_dimension(x, i, h, kid, A, B, T, N, elems, order):
 
 
 @numba.njit(cache=True)
-def _integrals_row(i, x, v, A, B, T, N, PN, lo, inv, dims, off, idx, h, kid, R, order,
+def _integrals_row(i, x, v, A, B, T, N, PN, lo, inv, dims, off, idx, h, s, kid, R, order,
                    group, open_edge, tab, wedge, V, om, G, M, L, TL, TLn, zeta, uw, KB, KG, nz,
                    work, iwork, partners):
-    """The integrals of row i. Work arrays of the calling thread (no allocation per row
-    on the tabulated path): work (2 MAX_PLANES + 1, 4) floats (planes, others, zetas),
-    iwork (2, MAX_PLANES + max(longest cell list, 2 MAX_PLANES)) integers (near elements;
-    firsts and the per-plane elements), partners (MAX_PLANES, 2) integers."""
+    """The integrals of row i, whose smoothing length is h (support R); the tables are
+    built for h s (s = 1 with one h for all rows). Work arrays of the calling thread (no
+    allocation per row on the tabulated path): work (2 MAX_PLANES + 1, 4) floats (planes,
+    others, zetas), iwork (2, MAX_PLANES + max(longest cell list, 2 MAX_PLANES)) integers
+    (near elements; firsts and the per-plane elements), partners (MAX_PLANES, 2) integers."""
     dim = x.shape[1]
+    R_tab = R * s
     _clear_row(i, om, G, M, L, TL, TLn, zeta, uw, KB, KG, nz)
     m, zeta[i], nearest = _near_elements_into(x, i, A, B, T, PN, dim, lo, inv, dims, off, idx, R,
                                               iwork[0])
@@ -195,17 +205,19 @@ def _integrals_row(i, x, v, A, B, T, N, PN, lo, inv, dims, off, idx, h, kid, R, 
         for q in range(planes):
             e = firsts[q]
             if partners[q, 0] < 0:      # flat
-                _add_flat_plane(i, e, zetas[q], 1.0, v, V, N, tab, R, om, G, M, L, TL, TLn, KB, KG)
+                _add_flat_plane(i, e, zetas[q], 1.0, s, v, V, N, tab, R_tab, om, G, M, L, TL, TLn,
+                                KB, KG)
                 continue
             if T is None:               # 2D: never (no partners); the edge code below is
                 continue                # then pruned before typing, so 2D does not compile it
             for k in range(2):          # right-angled edges (sa_wedge)
                 p = partners[q, k]
                 if p >= 0:
-                    _add_wedge_plane(i, e, firsts[p], zetas[q], zetas[p], v, V, N, tab,
-                                     wedge, R, vals, om, G, M, L, TL, TLn, KB, KG)
+                    _add_wedge_plane(i, e, firsts[p], zetas[q], zetas[p], s, v, V, N, tab,
+                                     wedge, R_tab, vals, om, G, M, L, TL, TLn, KB, KG)
             if partners[q, 1] >= 0:     # a strip: half-plane + half-plane - plane
-                _add_flat_plane(i, e, zetas[q], -1.0, v, V, N, tab, R, om, G, M, L, TL, TLn, KB, KG)
+                _add_flat_plane(i, e, zetas[q], -1.0, s, v, V, N, tab, R_tab, om, G, M, L, TL, TLn,
+                                KB, KG)
         return
     out = _quadrature(x, i, h, kid, A, B, T, N, elems, order)
     for k in range(m):
@@ -221,7 +233,7 @@ def _integrals_row(i, x, v, A, B, T, N, PN, lo, inv, dims, off, idx, h, kid, R, 
         for a in range(dim):
             ze += (x[i, a] - (A[e, a] if T is None else T[e, 0, a])) * N[e, a]
         if 0.0 <= ze < R:
-            _add_beta(i, v, V, N, e, lapn * _plane_value(tab, ze, R, 7), KB, KG)
+            _add_beta(i, v, V, N, e, lapn * _plane_value(tab, ze * s, R_tab, 7) * s, KB, KG)
         q = 3 + dim
         for a in range(dim):
             for b in range(a, dim):
@@ -258,10 +270,11 @@ def _clear_row(i, om, G, M, L, TL, TLn, zeta, uw, KB, KG, nz):
 
 
 @numba.njit(parallel=True, cache=True)
-def _integrals(n, x, v, held, A, B, T, N, PN, lo, inv, dims, off, idx, h, kid, R, order,
+def _integrals(n, x, v, held, A, B, T, N, PN, lo, inv, dims, off, idx, h, hs, kid, R, order,
                group, open_edge, tab, wedge, V, out, chunks):
     """Integrals of every fluid particle into the rate fields of ``out`` (a
-    :class:`~sphkit.fields.Rates`); the skipped ones (``held``: bed grains and drained
+    :class:`~sphkit.fields.Rates`), with the tables' h and support R, or with h_i = hs[i]
+    and R_i = R hs[i]/h where hs is not empty (per-particle h); the skipped ones (``held``: bed grains and drained
     particles, SemiAnalyticRuntime.run) and those whose grid cell lists no element get
     zeros (omega = 0: no wall terms; zeta = inf). The rows are dealt to ``chunks``
     strided sets, each with its own work arrays."""
@@ -286,7 +299,12 @@ def _integrals(n, x, v, held, A, B, T, N, PN, lo, inv, dims, off, idx, h, kid, R
                     continue        # cleared before (only this loop writes these rows)
                 _clear_row(i, om, G, M, L, TL, TLn, zeta, uw, KB, KG, nz)
                 continue
-            _integrals_row(i, x, v, A, B, T, N, PN, lo, inv, dims, off, idx, h, kid, R, order,
-                           group, open_edge, tab, wedge, V, om, G, M, L, TL, TLn, zeta, uw, KB,
-                           KG, nz, work, iwork, partners)
+            hi, s, Ri = h, 1.0, R
+            if hs.shape[0] > 0:
+                hi = hs[i]
+                s = h / hi
+                Ri = R * (hi / h)
+            _integrals_row(i, x, v, A, B, T, N, PN, lo, inv, dims, off, idx, hi, s, kid, Ri,
+                           order, group, open_edge, tab, wedge, V, om, G, M, L, TL, TLn, zeta,
+                           uw, KB, KG, nz, work, iwork, partners)
 

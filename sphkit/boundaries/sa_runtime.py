@@ -15,6 +15,8 @@ It holds the oriented geometry, its element grid and the tables, and implements:
 """
 from __future__ import annotations
 
+import math
+
 import numba
 import numpy as np
 
@@ -58,9 +60,9 @@ def _crossing_candidates(x, x_prev, zeta, held, margin, R, period):
 
 
 @numba.njit(cache=True)
-def _max_damping(n, alpha, beta, phase, c, TLn, KG, h, skip):
-    """max over rows not skipped of 2 alpha c h |tr TLn| + 8 beta h^2 KG
-    (SemiAnalyticRuntime.max_damping_rate)."""
+def _max_damping(n, alpha, beta, phase, c, TLn, KG, h, hs, skip):
+    """max over rows not skipped of 2 alpha c h |tr TLn| + 8 beta h^2 KG, h = hs[i] if hs
+    is not empty (SemiAnalyticRuntime.max_damping_rate)."""
     best = 0.0
     masked = len(skip) > 0
     dim = TLn.shape[1]
@@ -71,7 +73,8 @@ def _max_damping(n, alpha, beta, phase, c, TLn, KG, h, skip):
         for a in range(dim):
             tr -= TLn[i, a, a]
         ph = phase[i]
-        best = max(best, 2.0 * alpha[ph] * c[i] * h * tr + 8.0 * beta[ph] * (h * h) * KG[i])
+        hi = hs[i] if hs.shape[0] > 0 else h
+        best = max(best, 2.0 * alpha[ph] * c[i] * hi * tr + 8.0 * beta[ph] * (hi * hi) * KG[i])
     return best
 
 
@@ -109,7 +112,12 @@ def outlets_behind_walls(scene, geometry, grid) -> list[str]:
 class SemiAnalyticRuntime(Runtime):
     """Per-simulation state of a semi-analytic wall: the oriented geometry, its element
     grid, the tables, and the integrals of the current positions (rate fields of sim.R,
-    also reachable as attributes: omega, G, M, L, TL, TLn, zeta, uw, KB, KG, nz, drift)."""
+    also reachable as attributes: omega, G, M, L, TL, TLn, zeta, uw, KB, KG, nz, drift).
+
+    With per-particle h (plans with adaptive phases) row i takes its own h_i = F.h[i]:
+    the tables, built for the scene's h, are read at zeta h/h_i and scaled (the integrals
+    are homogeneous in h), the quadrature takes h_i, and the element grid of the integrals
+    is rebuilt for the largest support kappa h_i whenever that outgrows it."""
 
     key = "walls"
 
@@ -123,17 +131,17 @@ class SemiAnalyticRuntime(Runtime):
         x0 = sim.F.x[:n]                # points past an opening (outlets) are not behind a wall
         wg.check_orientation(self.geometry, x0[~inside_outlets(s, x0)], self.R)
         sim.notices += self.geometry.notices
-        self.grid = wg.ElementGrid.build(self.geometry, self.R)
+        self.grid = wg.ElementGrid.build(self.geometry, self.R)     # distances, crossings
         sim.notices += outlets_behind_walls(s, self.geometry, self.grid)
+        self.per_particle_h = bool(sim.plan.adaptive)
+        self._no_h = np.zeros(0)
         self.kid = kernel_id(sim.plan.kernel)
         self.table = plane_table(sim.plan.kernel, s.h, d)
         # the edge table (a 2 x 2 stand-in: none, edges take the quadrature)
         self.wedge = (wedge_table(self.kid, s.h, self.R) if d == 3 and _has_right_angle(self.geometry)
                       else np.zeros((2, 2, 9)))
-        g = self.geometry
-        A, B, T, PN = wg.element_arrays(g)
-        self._geo = (A, B, T, np.ascontiguousarray(g.N), PN, self.grid.lo, 1.0 / self.grid.cell,
-                     self.grid.dims, self.grid.offsets, self.grid.index)
+        self._elements = wg.element_arrays(self.geometry)
+        self._use_grid(self.grid, self.R)
         R = sim.R
         self.omega, self.G, self.M, self.L = R.om, R.G, R.M, R.L
         self.TL, self.TLn, self.zeta, self.uw = R.TL, R.TLn, R.zeta, R.uw
@@ -160,6 +168,27 @@ class SemiAnalyticRuntime(Runtime):
                 self.drift[:] = self.sim.box.min_image(self.drift)
         self._x_prev = x.copy()
 
+    def _use_grid(self, grid, radius):
+        """Take ``grid`` (built for ``radius``) as the element grid of the integrals."""
+        A, B, T, PN = self._elements
+        self.grid_radius = radius
+        self._geo = (A, B, T, np.ascontiguousarray(self.geometry.N), PN, grid.lo, 1.0 / grid.cell,
+                     grid.dims, grid.offsets, grid.index)
+
+    def _row_lengths(self, F):
+        """F.h with per-particle h, else an empty array (every row takes the scene's h).
+        The element grid of the integrals is then built for R 1.25^k, the smallest such
+        radius (k >= 0) that holds the largest support: a function of the current lengths
+        alone, so that a resumed run sums the same elements in the same order."""
+        if not self.per_particle_h:
+            return self._no_h
+        reach = self.R / self.h * float(F.h[: self.n].max())
+        k = max(0, math.ceil(math.log(reach / self.R) / math.log(1.25) - 1e-12))
+        radius = self.R * 1.25**k
+        if radius != self.grid_radius:
+            self._use_grid(wg.ElementGrid.build(self.geometry, radius), radius)
+        return F.h
+
     # ---- runtime protocol -------------------------------------------------------------
     def run(self, action, F, R):
         if action != "integrals":
@@ -170,7 +199,9 @@ class SemiAnalyticRuntime(Runtime):
         # its wall integrals, and the wall's pressure, from its first free evaluation.
         held, _ = self.sim.held_masks()
         self._held = self._none_held if held is None else held
-        _integrals(self.n, F.x, F.v, self._held, *self._geo, self.h, self.kid, self.R, self.model.order,
+        hs = self._row_lengths(F)
+        _integrals(self.n, F.x, F.v, self._held, *self._geo, self.h, hs, self.kid, self.R,
+                   self.model.order,
                    self.geometry.group, self.geometry.open_edge, self.table, self.wedge,
                    np.ascontiguousarray(self.geometry.V), R, 16 * numba.get_num_threads())
 
@@ -187,9 +218,10 @@ class SemiAnalyticRuntime(Runtime):
 
             gamma_i = 2 alpha c_i h |tr TLn_i| + 8 beta h^2 sum_e K3_e |min(u_n,e, 0)|,
 
-        so that a step with gamma dt <= 1 cannot reverse u_n."""
+        so that a step with gamma dt <= 1 cannot reverse u_n (h = h_i with per-particle h)."""
+        hs = F.h if self.per_particle_h else self._no_h
         return _max_damping(self.n, self.alpha, self.beta, F.phase, F.c, self.TLn, self.KG,
-                            self.h, skip)
+                            self.h, hs, skip)
 
     def viscous_blocks(self, rows, F):
         """The wall's laminar term of the given rows as dv_i/dt = -B_i (v_i - u_w,i) for the
@@ -214,7 +246,10 @@ class SemiAnalyticRuntime(Runtime):
         integrals (no zeta) that have moved."""
         if self._x_prev is None or len(x) != len(self._x_prev):
             return self.penetrations(x, dx)
-        idx = _crossing_candidates(x, self._x_prev, self.zeta, self._held, 0.25 * dx, self.R,
+        reach = self.R      # zeta = inf says "none within the row's support": the smallest
+        if self.per_particle_h:
+            reach = min(reach, self.R / self.h * float(self.sim.F.h[: self.n].min()))
+        idx = _crossing_candidates(x, self._x_prev, self.zeta, self._held, 0.25 * dx, reach,
                                    self._period)
         return idx[self.penetrations(x[idx], dx)]
 

@@ -108,6 +108,38 @@ def _heating_beta(P, v, uw, KB):
 
 
 @njit(inline="always")
+def _pressure_h(P, m, rho, p, sw, swp, G, M, h):
+    """P = (g_1 .. g_D, W(0, h0), h0): the self term at h_i, W(0, h_i) = W(0, h0) (h0/h_i)^D."""
+    d = len(G)
+    vw0 = m / rho * P[d] * (P[d + 1] / h) ** d
+    pw = (swp + vw0 * p) / (sw + vw0)
+    return add(scale((p + pw) / rho, G), matvec(M, like(P, G)))
+
+
+@njit(inline="always")
+def _av_alpha_h(P, c, v, uw, TLn, h):
+    """P = (alpha,); h = h_i."""
+    return scale(2.0 * P[0] * c * h, matvec(TLn, sub(v, uw)))
+
+
+@njit(inline="always")
+def _av_beta_h(P, KB, h):
+    """P = (beta,); h = h_i."""
+    return scale(4.0 * P[0] * h * h, KB)
+
+
+@njit(inline="always")
+def _heating_alpha_h(P, c, v, uw, TLn, h):
+    u = sub(v, uw)
+    return -dot(scale(2.0 * P[0] * c * h, matvec(TLn, u)), u)
+
+
+@njit(inline="always")
+def _heating_beta_h(P, v, uw, KB, h):
+    return -dot(scale(4.0 * P[0] * h * h, KB), sub(v, uw))
+
+
+@njit(inline="always")
 def _reaction(P, v, c, zeta, uw, drift, nz):
     """P = (h, zeta_min)."""
     h, zmin = P[0], P[1]
@@ -248,3 +280,73 @@ class SAReaction(_WallTerm):
 
     def params(self):
         return (float(self.h), float(self.zmin))
+
+
+# ---- per-particle h (phases with h = "adaptive") ---------------------------------------
+# The integrals of such a row are taken with its own h_i (SemiAnalyticRuntime); the terms
+# whose coefficient holds h read h_i from the field h. The elastic reaction keeps the
+# scene's h: its range zeta_min = dx/4 and height are set by the particle spacing.
+@dataclass(frozen=True, kw_only=True)
+class SAPressureH(SAPressure):
+    """As :class:`SAPressure`, the Shepard self term at h_i (h0 [m]: the h of w0)."""
+
+    h0: float
+    reads = ("m", "rho", "p", "sw", "swp", "G", "M", "h")
+    body = _pressure_h
+    equation = ("dv_i/dt += (p_i + pw_i)/rho_i G + M g, pw_i = Shepard sum (sw, swp) with i, "
+                "W(0, h_i)")
+
+    def params(self):
+        return tuple(float(a) for a in self.g) + (float(self.w0), float(self.h0))
+
+
+@dataclass(frozen=True, kw_only=True)
+class SAArtificialViscosityH(_WallTerm):
+    alpha: float
+    name = "wall artificial viscosity (h_i)"
+    reads = ("c", "v", "uw", "TLn", "h")
+    writes = ("dv",)
+    body = _av_alpha_h
+    equation = "dv_i/dt += 2 alpha c_i h_i TLn (v_i - u_w)"
+
+    def params(self):
+        return (float(self.alpha),)
+
+
+@dataclass(frozen=True, kw_only=True)
+class SAArtificialViscosityBetaH(_WallTerm):
+    beta: float
+    name = "wall artificial viscosity (quadratic, h_i)"
+    reads = ("KB", "h")
+    writes = ("dv",)
+    body = _av_beta_h
+    equation = "dv_i/dt += 4 beta h_i^2 sum_e K3_e min(u_n,e, 0)^2 n_e"
+
+    def params(self):
+        return (float(self.beta),)
+
+
+@dataclass(frozen=True, kw_only=True)
+class SAHeatingH(_WallTerm):
+    alpha: float
+    name = "wall energy (artificial viscosity heating, h_i)"
+    reads = ("c", "v", "uw", "TLn", "h")
+    writes = ("de",)
+    body = _heating_alpha_h
+    equation = "de_i/dt += -(v_i - u_w) . 2 alpha c_i h_i TLn (v_i - u_w)"
+
+    def params(self):
+        return (float(self.alpha),)
+
+
+@dataclass(frozen=True, kw_only=True)
+class SAHeatingBetaH(_WallTerm):
+    beta: float
+    name = "wall energy (quadratic artificial viscosity heating, h_i)"
+    reads = ("v", "uw", "KB", "h")
+    writes = ("de",)
+    body = _heating_beta_h
+    equation = "de_i/dt += -(v_i - u_w) . 4 beta h_i^2 sum_e K3_e min(u_n,e, 0)^2 n_e"
+
+    def params(self):
+        return (float(self.beta),)

@@ -63,8 +63,10 @@ from .base import BoundaryModel
 from .sa_planes import MAX_PLANES, PLANE_ROWS, _separate_planes, plane_table  # noqa: F401
 from .sa_rows import _near_elements  # noqa: F401 (re-exported for the tests)
 from .sa_runtime import SemiAnalyticRuntime
-from .sa_terms import (SAArtificialViscosity, SAArtificialViscosityBeta, SAContinuity, SAEnergy,
-                       SAFreeSlip, SAHeating, SAHeatingBeta, SANoSlip, SAPressure, SAReaction)
+from .sa_terms import (SAArtificialViscosity, SAArtificialViscosityBeta,
+                       SAArtificialViscosityBetaH, SAArtificialViscosityH, SAContinuity, SAEnergy,
+                       SAFreeSlip, SAHeating, SAHeatingBeta, SAHeatingBetaH, SAHeatingH, SANoSlip,
+                       SAPressure, SAPressureH, SAReaction)
 
 INTEGRAL_FIELDS = ("om", "G", "M", "L", "TL", "TLn", "zeta", "uw", "KB", "KG", "nz", "drift")
 
@@ -141,20 +143,28 @@ class SemiAnalyticWall(BoundaryModel):
         return PressureSmoothingSumHydrostatic(g=tuple(gravity)), PressureSmoothingWalls
 
     def phase_terms(self, phase, *, gravity, h, w0):
-        """The integral terms (where Omega_i > 0) that act on ``phase``."""
-        terms = [SAContinuity(), SAPressure(g=tuple(float(a) for a in gravity), w0=float(w0))]
+        """The integral terms (where Omega_i > 0) that act on ``phase`` (with h_i from the
+        field h in a phase with h = "adaptive")."""
+        g = tuple(float(a) for a in gravity)
+        own = phase.h_mode == "adaptive"
+        terms = [SAContinuity(), SAPressureH(g=g, w0=float(w0), h0=float(h)) if own
+                 else SAPressure(g=g, w0=float(w0))]
         if phase.alpha > 0:
-            terms.append(SAArtificialViscosity(alpha=phase.alpha, h=h))
+            terms.append(SAArtificialViscosityH(alpha=phase.alpha) if own
+                         else SAArtificialViscosity(alpha=phase.alpha, h=h))
         if phase.beta > 0:
-            terms.append(SAArtificialViscosityBeta(beta=phase.beta, h=h))
+            terms.append(SAArtificialViscosityBetaH(beta=phase.beta) if own
+                         else SAArtificialViscosityBeta(beta=phase.beta, h=h))
         if phase.viscosity > 0 and phase.viscous_update != "implicit":
             terms.append(SANoSlip() if self.slip == "no-slip" else SAFreeSlip())
         if phase.eos.needs_energy:
             terms.append(SAEnergy())
             if phase.alpha > 0:
-                terms.append(SAHeating(alpha=phase.alpha, h=h))
+                terms.append(SAHeatingH(alpha=phase.alpha) if own
+                             else SAHeating(alpha=phase.alpha, h=h))
             if phase.beta > 0:
-                terms.append(SAHeatingBeta(beta=phase.beta, h=h))
+                terms.append(SAHeatingBetaH(beta=phase.beta) if own
+                             else SAHeatingBeta(beta=phase.beta, h=h))
         return tuple(terms)
 
     def rate_stages(self, phases, *, scene, kernel):

@@ -9,10 +9,12 @@ defaults to the scene's ``numerics.h_over_dx`` (on the initial lattice, where
 m_i / rho_i = dx^D, the integrated-density scheme's h_i is then the scene's h).
 ``h = "fixed"`` (default): the scene's h.
 
-Refused with per-particle h (the loader names the phase and the key): walls (the wall
-models' integrals and dummy layers are built for one h), pressure smoothing, laminar
-viscosity and delta-SPH (their h-dependent parameters are per plan, not per pair). With
-grad-h also: a scene whose fluid phases do not all take grad-h (the summation density
+Semi-analytic walls take an adaptive phase's h_i in its wall integrals and terms
+(sphkit.boundaries.sa_runtime). Refused with per-particle h (the loader names the phase
+and the key): dummy-particle walls (their layers are built for one h), pressure
+smoothing, laminar viscosity and delta-SPH (their h-dependent parameters are per plan,
+not per pair). With grad-h also: walls of either model (the summation density of a row
+near a wall would need the wall's share of the support, Omega_i), a scene whose fluid phases do not all take grad-h (the summation density
 of a grad-h particle sums over every fluid neighbour, and the pair terms need Omega at
 both ends), and the viscosity switch (its source term reads d rho/dt, which grad-h phases
 do not integrate).
@@ -45,9 +47,11 @@ def check_adaptive(top: Checker, phases, walls) -> None:
                                            f"needs every fluid phase in grad-h), got {mode!r}")
         if mode == "fixed":
             continue
-        if walls is not None:
-            top.problems.add(f"{where}.h", f"expected 'fixed' with walls (the {walls.model} walls "
-                                           f"are built for the scene's one h), got {mode!r}")
+        if walls is not None and (mode == "grad-h" or walls.model != "semi-analytic"):
+            why = ("its summation density has no wall share" if mode == "grad-h" else
+                   f"{walls.model} walls are built for the scene's one h")
+            top.problems.add(f"{where}.h", f"expected 'fixed' or 'adaptive' with semi-analytic walls "
+                                           f"({mode!r} with {walls.model} walls: {why}), got {mode!r}")
         if p.pressure_smoothing > 0:
             top.problems.add(f"{where}.pressure_smoothing", f"expected 0 with h = {mode!r} (the smoothing "
                                                              "uses the scene's h)")
