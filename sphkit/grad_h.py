@@ -54,7 +54,7 @@ class DensityIteration:
         F, R, D = sim.F, sim.R, self.dim
         todo = self.rows
         for it in range(1, MAX_ITERATIONS + 1):
-            nl = sim._neighbour_list()
+            nl = sim.neighbour_list()
             R.rsum[todo] = 0.0
             R.hsum[todo] = 0.0
             stage_fn(todo, nl.offsets, nl.index, F, R, PP, *sim.smoothing.kernel_args)

@@ -123,7 +123,7 @@ class Simulation:
         if self.threads is not None:
             self.threads.start()
         self.smoothing.update(F)
-        nl = self._neighbour_list()
+        nl = self.neighbour_list()
         dt = self.dt_prev
         for k, (stage, slots) in enumerate(zip(plan.stages, self._slots)):
             if isinstance(stage, RuntimeStage):
@@ -135,7 +135,7 @@ class Simulation:
                 fn(self.gather_rows(stage.targets), F, R, PP)
             elif isinstance(stage, SummationStage):      # grad-h: rho and h solved together
                 self.smoothing.iteration.solve(self, fn, PP)
-                nl = self._neighbour_list()
+                nl = self.neighbour_list()
             elif isinstance(stage, GatherStage):
                 for name in stage.zero:
                     getattr(R, name)[:] = 0.0
@@ -178,7 +178,7 @@ class Simulation:
         """The current Verlet list (a NeighbourList; None before the first evaluation)."""
         return self.verlet.pairs
 
-    def _neighbour_list(self):
+    def neighbour_list(self):
         """The Verlet list (:mod:`sphkit.verlet`), rebuilt when some pair within the
         support could be missing from it."""
         if not self.verlet.holds(self.F):

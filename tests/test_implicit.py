@@ -56,7 +56,7 @@ def test_conjugate_gradients_solve_the_backward_euler_system():
     sim = Simulation(scene_from_dict(_blob()))
     rng = np.random.default_rng(1)
     sim.F.v[:] = rng.normal(size=sim.F.v.shape)
-    sim._neighbour_list()
+    sim.neighbour_list()
     rows = sim.runtime("implicit-viscosity").unknowns()
     assert len(rows) == sim.n_fluid
     tau = 20 * 0.125 * sim.scene.h ** 2 * 1750.0 / MU      # 20 x the explicit limit
@@ -71,7 +71,7 @@ def test_explicit_neighbours_are_left_to_the_rates():
     the balance equations (their harmonic mean is < 2 mu_water)."""
     sim = Simulation(scene_from_dict(_blob(second=True)))
     sim.F.v[:] = 1.0
-    sim._neighbour_list()
+    sim.neighbour_list()
     mud = sim.runtime("implicit-viscosity").unknowns()
     water = np.setdiff1d(np.arange(sim.n_fluid), mud)
     sim.F.v[water] = -5.0
@@ -107,7 +107,7 @@ _BLOB = []
 def _cached_blob():
     if not _BLOB:
         sim = Simulation(scene_from_dict(_blob()))
-        sim._neighbour_list()
+        sim.neighbour_list()
         _BLOB.append(sim)
     return _BLOB[0]
 

@@ -94,7 +94,7 @@ class SedimentRuntime(Runtime):
             self._init_avalanche(bed.avalanche, s)
         # initial states and bed pressure (p of the fluid from its density first)
         sim.update_pressure()
-        sim._neighbour_list()
+        sim.neighbour_list()
         self._interface(sim.F)
 
     # ---- actions -------------------------------------------------------------------

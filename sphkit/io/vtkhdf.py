@@ -56,7 +56,8 @@ import numpy as np
 from .layout import (FORMAT_VERSION, LIBVER, POINT_CHUNK, RESERVED_ATTRS, STEP_CHUNK, TOPOLOGIES,
                      VTKHDF_VERSION,
                      attr_value, check_point_fields, coerce_field, create_layout, frame_crc,
-                     growable, open_h5, put, session, vertex_offsets_start, write_text)
+                     open_h5, put, session, vertex_offsets_start, write_text)
+from .gauges import GaugeBuffer
 from .resume import truncate_run
 from .space import RunWriteError, check_room, repair_eof
 from .walls import WallData, check_walls, walls_path, write_group, write_vtkhdf
@@ -119,9 +120,7 @@ class RunWriter:
         self._n_points = n_points          # points in all committed frames
         self._n_offsets = n_offsets        # entries of Vertices/Offsets in committed frames
         self._last_start = last_start      # first point of the last committed frame (-1: none)
-        self._gauges = gauges              # name -> {"position", "shapes", "n"} (on disk)
-        self._buffer: dict[str, dict] = {}  # name -> {"time": [...], "values": {q: [...]}}
-        self._n_buffered = 0
+        self._gauges = GaugeBuffer(dim, gauges)    # committed on disk + buffered samples
         self._closed = False
         self._failed: RunWriteError | None = None
         self.library_failed = False       # an HDF5 write failed (not only the room check)
@@ -200,7 +199,7 @@ class RunWriter:
             put(frames["step"], n, [step])
             if "crc32" in frames:
                 put(frames["crc32"], n, [crc])
-            self._write_gauge_data(meta)
+            self._gauges.write_data(meta["gauges"])
             f.flush()
             # phase 2: per-step offsets and gauge counts
             put(steps["Values"], n, [time])
@@ -211,7 +210,7 @@ class RunWriter:
             put(steps["ConnectivityIdOffsets"], n, [[p0, 0, 0, 0]])
             for name in data:
                 put(steps["PointDataOffsets"][name], n, [p0])
-            self._commit_gauge_counts(meta)
+            self._gauges.commit_counts(meta["gauges"])
             f.flush()
             # phase 3: commit
             steps.attrs["NSteps"] = np.int64(n + 1)
@@ -220,41 +219,10 @@ class RunWriter:
 
     def append_gauge(self, name: str, *, position, time: float,
                      values: dict[str, float | np.ndarray]) -> None:
-        """Buffer one gauge sample; written with the next frame, or on ``close``.
-
-        ``position`` (dim or 3 floats) is stored from the first sample and must not change;
-        ``values`` maps quantity -> scalar or vector and must keep the same keys and shapes.
-        """
+        """Buffer one gauge sample (:meth:`GaugeBuffer.add`); written with the next
+        frame, on ``close``, or once GAUGE_BUFFER_MAX samples are buffered."""
         self._check_open()
-        if not isinstance(name, str) or not name or "/" in name:
-            raise ValueError(f"gauge name {name!r} is not allowed")
-        pos = np.zeros(3)
-        given = np.asarray(position, dtype=np.float64).ravel()
-        if given.size not in (self.dim, 3):
-            raise ValueError(f"gauge {name!r}: position must have {self.dim} or 3 components")
-        pos[:given.size] = given
-        vals = {}
-        for q, v in values.items():
-            if not isinstance(q, str) or not q or "/" in q or q == "time":
-                raise ValueError(f"gauge {name!r}: quantity name {q!r} is not allowed")
-            arr = np.asarray(v, dtype=np.float64)
-            if arr.ndim > 1:
-                raise ValueError(f"gauge {name!r}: quantity {q!r} must be a scalar or a 1-D vector")
-            vals[q] = arr
-        shapes = {q: a.shape for q, a in vals.items()}
-        info = self._gauges.get(name)
-        if info is None:
-            self._gauges[name] = info = {"position": pos, "shapes": shapes, "n": 0, "new": True}
-        if not np.allclose(info["position"], pos, rtol=1e-12, atol=0.0):
-            raise ValueError(f"gauge {name!r}: position changed from {info['position']} to {pos}")
-        if shapes != info["shapes"]:
-            raise ValueError(f"gauge {name!r}: quantities {shapes} differ from {info['shapes']}")
-        buf = self._buffer.setdefault(name, {"time": [], "values": {q: [] for q in vals}})
-        buf["time"].append(float(time))
-        for q, a in vals.items():
-            buf["values"][q].append(a)
-        self._n_buffered += 1
-        if self._n_buffered >= GAUGE_BUFFER_MAX:
+        if self._gauges.add(name, position=position, time=time, values=values) >= GAUGE_BUFFER_MAX:
             self._flush_gauges()
 
     def set_attrs(self, **attrs) -> None:
@@ -367,42 +335,14 @@ class RunWriter:
             data[name] = coerce_field(name, fields[name], dtype, ncomp, count, self.dim)
         return out_pts, data
 
-    def _write_gauge_data(self, meta):
-        """Append buffered samples beyond the committed gauge counts (no commit here)."""
-        groups = meta["gauges"]
-        for name, buf in self._buffer.items():
-            info = self._gauges[name]
-            if info.pop("new", False) or name not in groups:
-                g = groups.require_group(name)
-                g.attrs["position"] = info["position"]
-                g.attrs["n_samples"] = np.int64(0)
-                if "time" not in g:
-                    growable(g, "time", np.float64)
-                for q, shape in info["shapes"].items():
-                    if q not in g:
-                        growable(g, q, np.float64, ncomp=shape[0] if shape else 1)
-            g = groups[name]
-            n = info["n"]
-            put(g["time"], n, buf["time"])
-            for q, rows in buf["values"].items():
-                put(g[q], n, np.stack(rows))
-
-    def _commit_gauge_counts(self, meta):
-        for name, buf in self._buffer.items():
-            info = self._gauges[name]
-            info["n"] += len(buf["time"])
-            meta["gauges"][name].attrs["n_samples"] = np.int64(info["n"])
-        self._buffer.clear()
-        self._n_buffered = 0
-
     def _flush_gauges(self):
-        if not self._buffer:
+        if not self._gauges.buffered:
             return
         with self._guard("writing gauge samples"), session(self.path) as f:
             meta = f["sphkit"]
-            self._write_gauge_data(meta)
+            self._gauges.write_data(meta["gauges"])
             f.flush()
-            self._commit_gauge_counts(meta)
+            self._gauges.commit_counts(meta["gauges"])
 
 
 __all__ = ["RunWriter", "RunWriteError", "FORMAT_VERSION", "VTKHDF_VERSION", "LIBVER", "open_h5"]
