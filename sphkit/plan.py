@@ -218,10 +218,11 @@ def balance_terms(a, b, h, g=(), adaptive=False) -> tuple:
     """The pair terms acting on fluid phase a from phase b (None: dummy wall particles),
     in registry order: each registered term declares itself from the two materials, less
     the ones phase a's scene table removes, plus the on-request ones it adds;
-    ``adaptive``: the plan has per-particle smoothing lengths (grad-h SPH where both
-    phases take it)."""
-    grad_h = b is not None and getattr(a, "grad_h", False) and getattr(b, "grad_h", False)
-    pair = Pair(a=a, b=b, h=h, g=tuple(g), adaptive=adaptive, grad_h=grad_h)
+    ``adaptive``: the plan has per-particle smoothing lengths (grad-h SPH at the end
+    of the pair whose phase takes it; :class:`~sphkit.terms.base.Pair`)."""
+    pair = Pair(a=a, b=b, h=h, g=tuple(g), adaptive=adaptive,
+                grad_h=b is not None and getattr(a, "grad_h", False),
+                grad_h_b=b is not None and getattr(b, "grad_h", False))
     terms = []
     for cls in BALANCE_TERMS:
         options = a.terms_add.get(cls.key)
@@ -254,7 +255,7 @@ def assemble(scene: Scene) -> Plan:
     grad_h = tuple(k for k, p in enumerate(phases) if p.grad_h)
     if grad_h:
         plan.stages.append(SummationStage("summation density", "fluid",
-                                          (PairRule(grad_h, grad_h, (SummationDensity(),)),),
+                                          (PairRule(grad_h, fluid, (SummationDensity(),)),),
                                           zero=("rsum", "hsum")))
     eos_items = []
     for k, p in enumerate(phases):

@@ -62,18 +62,22 @@ class SmoothingLength:
             self.kernel_args = (1.0 / h, k.sigma(dim) / h**dim, k.sigma(dim) / h ** (dim + 1))
             return
         self.kernel_args = (0.0, k.sigma(dim), k.sigma(dim))   # (unused, sigma_D, unused)
-        rows, eta = [], []
+        # the rows whose h follows the integrated density ("adaptive"), and the grad-h rows
+        rows = {"adaptive": ([], []), "grad-h": ([], [])}
         for p, (lo, hi) in zip(scene.phases, ranges):
             if p.adaptive:
-                rows.append(np.arange(lo, hi))
-                eta.append(np.full(hi - lo, p.eta or scene.h_over_dx))
-        self.rows = np.concatenate(rows).astype(np.int64)
-        self.eta = np.concatenate(eta)
+                rows[p.h_mode][0].append(np.arange(lo, hi, dtype=np.int64))
+                rows[p.h_mode][1].append(np.full(hi - lo, p.eta or scene.h_over_dx))
+        self.rows, self.eta = (np.concatenate(a) if a else np.zeros(0, np.int64)
+                               for a in rows["adaptive"])
         F.h[:] = h
         self._set_h(F)
         if self.grad_h:
-            self.iteration = DensityIteration(self.rows, self.eta, dim, k)
-            F.omega[:] = 1.0
+            grad_rows, grad_eta = (np.concatenate(a) for a in rows["grad-h"])
+            # the Newton iteration starts from eta (m/rho)^(1/D) of the initial density
+            F.h[grad_rows] = grad_eta * (F.m[grad_rows] / F.rho[grad_rows]) ** (1.0 / dim)
+            self.iteration = DensityIteration(grad_rows, grad_eta, dim, k)
+            F.omega[:] = 1.0          # and 1 at the rows of the other schemes
 
     def of_rows(self, F, rows) -> np.ndarray:
         """h of the adaptive ``rows`` from the current m and rho [m]."""
@@ -84,11 +88,10 @@ class SmoothingLength:
         nor with grad-h, where h is part of the state and solved with the summation
         density, :mod:`sphkit.grad_h`). Raises SimulationError if some rho <= 0 there (h
         undefined): the runner then keeps the last good state, as for its own checks."""
-        if self.adaptive and not self.grad_h:
-            self._set_h(F)
+        self._set_h(F)
 
     def _set_h(self, F) -> None:
-        if self.adaptive:
+        if self.adaptive and len(self.rows):
             h = self.of_rows(F, self.rows)
             if not np.all(np.isfinite(h)):
                 i = int(self.rows[np.flatnonzero(~np.isfinite(h))[0]])
@@ -131,9 +134,7 @@ class SmoothingLength:
         (n,) array, recomputed from rho (so that it depends on the state alone)."""
         if not self.adaptive:
             return self.h
-        if self.grad_h:
-            return F.h[:n].copy()
-        h = np.full(n, self.h)
+        h = F.h[:n].copy() if self.grad_h else np.full(n, self.h)
         h[self.rows] = self.of_rows(F, self.rows)
         return h
 

@@ -64,6 +64,19 @@ def test_plateau_and_shock_at_half_a_millimetre(energy):
     assert -2.0 < r["shock_error_dx"] < 0.0
 
 
+@pytest.mark.parametrize("mode", ["adaptive", "grad-h"])
+def test_variable_h_gas_beside_fixed_h_water(mode):
+    """The gas with per-particle h beside the fixed-h Tait water, dx = 0.5 mm
+    (benchmarks/results/GAS_WATER_1D.md, session 12): the same bounds as with one h.
+    Measured: adaptive plateau +0.11 %, gas -0.22 %, shock -1.47 dx; grad-h -0.20 %,
+    +0.29 %, -1.44 dx (at 0.125 mm: grad-h -0.026 % and +0.079 %, converging)."""
+    r = gas_water.run(gas_water.scene(5e-4, "compatible", [f"phases.gas.h={mode}"]))
+    assert r["t"] == pytest.approx(2e-5)
+    assert abs(r["plateau_error"]) < 5e-3
+    assert abs(r["gas_plateau_error"]) < 5e-3
+    assert -2.0 < r["shock_error_dx"] < 0.0
+
+
 @pytest.mark.slow
 def test_convergence_with_both_energy_forms():
     """dx = 0.5, 0.25, 0.125 mm with each energy form: the plateau within 0.5 % at every

@@ -155,6 +155,32 @@ def test_momentum_and_energy_conserved_by_the_grad_h_rates(seed):
     assert abs(kinetic.sum() + internal.sum()) <= 1e-12 * (np.abs(kinetic).sum() + np.abs(internal).sum())
 
 
+@pytest.mark.parametrize("other", ["fixed", "adaptive"])
+def test_grad_h_beside_another_scheme_conserves_momentum_and_energy(other):
+    """A grad-h gas beside a gas of the other schemes (the second phase, colder): the
+    rates conserve momentum and total energy to round-off (the grad-h pair force, with
+    Omega = 1 at the other end, is antisymmetric and its work goes to both energy
+    equations), the grad-h rows' density is the sum over both phases and the other
+    phase keeps its continuity equation."""
+    raw = grad_h_blob(second=True)
+    raw["phases"]["cold"]["h"] = other
+    sim = Simulation(scene_from_dict(raw))
+    _perturb_positions(sim, 3, 0.1)
+    n, F = sim.n_fluid, sim.F
+    F.rho[:n] *= 1.0 + 0.2 * np.sin(9.0 * F.x[:n, 1])     # the other phase's own density
+    sim.evaluate()
+    R = sim.R
+    m, dv = F.m[:n], R.dv[:n]
+    assert np.all(np.abs((m[:, None] * dv).sum(0)) <= 1e-13 * (m[:, None] * np.abs(dv)).sum(0))
+    kinetic, internal = m * (F.v[:n] * dv).sum(1), m * R.de[:n]
+    assert abs(kinetic.sum() + internal.sum()) <= 1e-12 * (np.abs(kinetic).sum() + np.abs(internal).sum())
+    gas = F.phase[:n] == 0
+    rho, _ = _kernel_sums(sim, F.h[:n])
+    np.testing.assert_allclose(F.rho[:n][gas], rho[gas], rtol=1e-5)
+    assert np.all(F.omega[:n][~gas] == 1.0) and np.any(R.drho[:n][~gas] != 0.0)
+    assert np.all(R.drho[:n][gas] == 0.0)
+
+
 def _shuffled_blob_to(t_end, cfl):
     raw = grad_h_blob(n=8)
     raw["numerics"]["cfl"] = cfl
@@ -209,8 +235,6 @@ def test_uniform_periodic_lattice_gives_the_kernel_lattice_sums_and_omega_near_o
 
 
 @pytest.mark.parametrize("change,match", [
-    (lambda raw: raw["phases"]["cold"].update(h="fixed"), r"phases\.cold\.h: expected 'grad-h'"),
-    (lambda raw: raw["phases"]["cold"].update(h="adaptive"), r"phases\.cold\.h: expected 'grad-h'"),
     (lambda raw: raw.update(walls={"model": "dummy-particles", "lower": [0.0, 0.0], "upper": [0.7, 1.0],
                                    "fluid": "gas"}), r"phases\.gas\.h: expected 'fixed' or 'adaptive' with semi-analytic"),
     (lambda raw: raw.update(walls={"model": "semi-analytic", "lower": [0.0, 0.0], "upper": [0.7, 1.0],

@@ -14,10 +14,11 @@ Semi-analytic walls take an adaptive phase's h_i in its wall integrals and terms
 and the key): dummy-particle walls (their layers are built for one h), pressure
 smoothing, laminar viscosity and delta-SPH (their h-dependent parameters are per plan,
 not per pair). With grad-h also: walls of either model (the summation density of a row
-near a wall would need the wall's share of the support, Omega_i), a scene whose fluid phases do not all take grad-h (the summation density
-of a grad-h particle sums over every fluid neighbour, and the pair terms need Omega at
-both ends), and the viscosity switch (its source term reads d rho/dt, which grad-h phases
-do not integrate).
+near a wall would need the wall's share of the support, Omega_i) and the viscosity
+switch (its source term reads d rho/dt, which grad-h phases do not integrate). A grad-h
+phase may sit beside phases of the other schemes: its summation density sums over every
+fluid neighbour, and the pairs across take the grad-h pressure gradient and energy
+equation with Omega = 1 at the other end (sphkit.terms.grad_h).
 """
 from __future__ import annotations
 
@@ -37,14 +38,10 @@ def smoothing_length(c: Checker) -> dict:
 
 def check_adaptive(top: Checker, phases, walls) -> None:
     """Refuse what does not work with per-particle h, naming the phase and the key."""
-    modes = {p.h_mode for p in phases if p is not None}
     for p in phases:
         if p is None:
             continue
         where, mode = f"phases.{p.name}", p.h_mode
-        if mode != "grad-h" and "grad-h" in modes:
-            top.problems.add(f"{where}.h", "expected 'grad-h' (another phase has h = 'grad-h', which "
-                                           f"needs every fluid phase in grad-h), got {mode!r}")
         if mode == "fixed":
             continue
         if walls is not None and (mode == "grad-h" or walls.model != "semi-analytic"):

@@ -51,7 +51,9 @@ class Pair:
     smoothing length [m]; ``g`` the scene's gravity [m/s2] (D components, () if none);
     ``adaptive``: the plan has per-particle h (field ``h``; sphkit.smoothing_length), so
     a term that needs a length takes h_ij = (h_i + h_j)/2 from it instead of ``h``;
-    ``grad_h``: by grad-h SPH (every fluid phase then takes it; sphkit.grad_h)."""
+    ``grad_h``: the rows (phase a) take grad-h SPH (sphkit.grad_h) and b is a fluid
+    phase; ``grad_h_b``: the neighbours (phase b) do. A pair with either takes the grad-h
+    pressure gradient and energy equation, with Omega = 1 at a row of another scheme."""
 
     a: Any
     b: Any
@@ -59,6 +61,12 @@ class Pair:
     g: tuple = ()
     adaptive: bool = False
     grad_h: bool = False
+    grad_h_b: bool = False
+
+    @property
+    def any_grad_h(self) -> bool:
+        """Either end takes grad-h SPH."""
+        return self.grad_h or self.grad_h_b
 
     @property
     def wall(self) -> bool:

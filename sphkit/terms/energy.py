@@ -109,8 +109,8 @@ class EnergyEquation(Term):
         the switch's heating term adds the viscous part with the per-particle alpha
         (:mod:`sphkit.terms.viscosity_switch`)."""
         if pair.a.eos.needs_energy:
-            if pair.grad_h:
-                return cls._grad_h_form(pair)
+            if pair.any_grad_h:         # the work of the grad-h pair force (Omega_i = 1 at a
+                return cls._grad_h_form(pair)       # row beside a grad-h phase)
             if pair.switched:
                 return cls.switched_form(alpha=0.0, beta=0.0, h=pair.h)
             kind = cls.adaptive_form if pair.adaptive else cls
@@ -122,8 +122,9 @@ class EnergyEquation(Term):
         """The grad-h energy equation (:class:`~sphkit.terms.grad_h.EnergyEquationGradH`):
         the compatible form with Omega_i and grad W(h_i); the symmetric form has none."""
         if cls is not EnergyEquation:
-            raise ValueError(f"{cls.key!r} has no grad-h form: a phase with h = 'grad-h' takes "
-                             f"the compatible energy equation ('energy')")
+            raise ValueError(f"{cls.key!r} has no grad-h form: a phase with h = 'grad-h', and an "
+                             f"energy phase beside one, take the compatible energy equation "
+                             f"('energy')")
         from .grad_h import EnergyEquationGradH
         return EnergyEquationGradH(alpha=pair.alpha, beta=pair.beta, h=pair.h)
 

@@ -1,6 +1,12 @@
 """Grad-h SPH pair terms (Springel & Hernquist 2002, MNRAS 333:649; Price 2012,
-J. Comput. Phys. 231:759, sec. 2.3-2.4 and eqs. 30, 35), for plans whose fluid phases all
-take ``h = "grad-h"`` (sphkit.grad_h solves the density and h before these act).
+J. Comput. Phys. 231:759, sec. 2.3-2.4 and eqs. 30, 35), for the pairs of which at least
+one end takes ``h = "grad-h"`` (sphkit.grad_h solves the density and h before these act).
+A row of another scheme (fixed h, or the integrated-density adaptive h) has Omega = 1
+(sphkit.smoothing_length) and its own h in these forms: the pair force across a
+grad-h | fixed-h interface is then antisymmetric, and its work goes to the two ends'
+energy equations as within a grad-h phase. Such a row keeps its continuity equation
+(the volume form across phases, sphkit.terms.continuity), so for an energy phase beside
+a grad-h one the first law at that row holds to the difference between the two forms.
 
 Summation density and its h-derivative (the sums of the Newton iteration):
 

@@ -61,10 +61,12 @@ class PressureGradient(Term):
     @classmethod
     def declare(cls, pair, options):
         """Every pair but one across a water-sediment interface; grad-h pairs take the
-        grad-h form (:class:`~sphkit.terms.grad_h.PressureGradientGradH`)."""
+        grad-h form (:class:`~sphkit.terms.grad_h.PressureGradientGradH`) where either
+        end takes grad-h (Omega = 1 at the other), so that the pair force stays
+        antisymmetric across a grad-h | fixed-h interface."""
         if pair.interface:
             return None
-        if pair.grad_h:
+        if pair.any_grad_h:
             from .grad_h import PressureGradientGradH
             return PressureGradientGradH()
         return cls()
