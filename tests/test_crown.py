@@ -37,9 +37,9 @@ def test_crown_runs_to_0_2_ms_inside_the_box(runs, gamma):
     peaks = gauge_peaks(summary.path)
     wall = peaks["transverse-wall"]
     # The water reaches the wall and the reflected peak is GPa-scale (paper: ~1 GPa at
-    # ~0.07 ms). Measured at dx = 0.01: gamma_W = 7 2.0 GPa at 0.088 ms (3.0 GPa before
-    # the wall's beta term), gamma_W = 1.4 0.95 GPa at 0.097 ms (dx = 0.005: 3.1 GPa at
-    # 0.086 ms, 1.7 GPa at 0.097 ms).
+    # ~0.07 ms). Measured at dx = 0.01 with the scene's adaptive h for the charge:
+    # gamma_W = 7 1.99 GPa at 0.090 ms, gamma_W = 1.4 0.93 GPa at 0.098 ms (fixed h: 2.00 GPa
+    # at 0.088 ms, 0.94 GPa at 0.097 ms; dx = 0.005: 3.3 GPa at 0.087 ms, 1.8 GPa at 0.098 ms).
     assert 0.05e-3 < wall["t_peak"] < 0.12e-3
     assert 0.5e9 < wall["peak"] < 10e9
     hist = energy_history(summary.path, water_phase=1, water_eos=scene.phase("water").eos)
