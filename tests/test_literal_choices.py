@@ -41,9 +41,11 @@ def test_explicit_defaults_give_the_same_plan(walls):
     for p in ("water", "bed"):
         named["phases"][p]["pressure_smoothing_form"] = "sphera"
     named["phases"]["bed"]["erosion"]["shields_density"] = "grain"
+    named["phases"]["bed"]["erosion"]["slope_law"] = "seminara"
     text = str(assemble(scene_from_dict(raw)))
     assert str(assemble(scene_from_dict(named))) == text
     assert "unscaled" not in text and "shields_density" not in text and "Shields density" not in text
+    assert "slope_law" not in text and "paper's slope factors" not in text
     assert all(type(op) is PressureSmoothing for op in _smoothing_ops(assemble(scene_from_dict(raw))))
 
 
@@ -91,6 +93,8 @@ def test_paper_form_drops_the_c0_dt_over_h_factor(walls, cls):
      "phases.bed.erosion.shields_density: expected one of 'grain', 'saturated'"),
     (lambda r: r["phases"]["bed"]["erosion"].update(shields_density=1750.0),
      "phases.bed.erosion.shields_density"),
+    (lambda r: r["phases"]["bed"]["erosion"].update(slope_law="printed"),
+     "phases.bed.erosion.slope_law: expected one of 'seminara', 'paper'"),
 ])
 def test_bad_values_name_the_key(edit, message):
     raw = sediment_tank()
@@ -135,3 +139,26 @@ def test_saturated_density_shows_in_the_plan():
     raw["phases"]["bed"]["erosion"]["shields_density"] = "saturated"
     text = str(assemble(scene_from_dict(raw)))
     assert "shields_density = 'saturated'" in text and "the paper's eq. 9 as printed" in text
+
+
+# ---- slope law -----------------------------------------------------------------------------
+def test_paper_slope_law_is_the_product_of_the_papers_factors():
+    """slope_law = "paper": tau_c = k_beta(beta) k_gamma(gamma) tau_c0 (the reference
+    README's factors); equal to Seminara's combined k where gamma = 0 (every 2D bed), and
+    different where both angles are non-zero."""
+    from sphkit.erosion.slope import k_beta_body, k_gamma_body
+    seminara, paper = Shields(), Shields(slope_law="paper")
+    phi = seminara.properties.phi
+    flat = np.asarray(Shields(slope=False).params())
+    U, z, nu, rho = 0.3, 0.01, 1e-6, 1000.0
+    tau_c0 = shear_threshold_body(U, z, nu, rho, 0.0, 0.0, U, flat)[1]
+    P, Q = np.asarray(paper.params()), np.asarray(seminara.params())
+    for beta, gamma in ((0.2, 0.0), (-0.3, 0.0), (0.1, 0.25), (-0.2, 0.3), (0.0, 0.4)):
+        got = shear_threshold_body(U, z, nu, rho, beta, gamma, U, P)[1]
+        assert got == pytest.approx(k_beta_body(beta, phi) * k_gamma_body(gamma, phi) * tau_c0, rel=1e-14)
+        if gamma == 0.0:
+            assert got == pytest.approx(shear_threshold_body(U, z, nu, rho, beta, gamma, U, Q)[1], rel=1e-14)
+    ours = shear_threshold_body(U, z, nu, rho, 0.1, 0.25, U, Q)[1]
+    assert ours != pytest.approx(shear_threshold_body(U, z, nu, rho, 0.1, 0.25, U, P)[1], rel=1e-3)
+    plan = str(assemble(load_scene("flushing-3d", ["phases.sediment.erosion.slope_law=paper"])))
+    assert "the paper's slope factors k_beta k_gamma" in plan and "slope_law = 'paper'" in plan

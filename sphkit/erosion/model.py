@@ -10,7 +10,8 @@ All SI:
     tau_c  = k theta_cr(Re*, D*) (rho_grain - rho_w) g d50             [Pa]
              (rho_grain -> rho_sat with shields_density = "saturated", below)
     k      = k_beta_gamma(beta, gamma, phi, Delta)  (1 without slope corrections;
-             Delta the lift-to-drag parameter, 3D only, erosion.slope)
+             Delta the lift-to-drag parameter, 3D only, erosion.slope), or with
+             slope_law = "paper" the paper's separate factors k_beta(beta) k_gamma(gamma)
     erode  <=> tau_b > tau_c
 
 An exposed grain is eroded, an eroded grain on the bed deposited, as soon as the
@@ -22,7 +23,10 @@ weight of the grain.
 
 Scene keys (``read_options``): ``curve`` (a key of CRITICAL_SHIELDS, default "manenti"),
 ``log_law`` ("default": blended z0, or "sphera": SPHERA's regime switch), ``slope``
-(slope factors on the critical shear, default true) and ``shields_density``: the density
+(slope factors on the critical shear, default true), ``slope_law`` ("seminara", default:
+Seminara et al.'s combined factor with the lift parameter; "paper": the product of the
+paper's longitudinal and transverse factors, which differs from it only where both
+angles are non-zero, i.e. in 3D) and ``shields_density``: the density
 of the submerged weight in tau_c, "grain" (default: rho_grain = (rho_sat - n rho_w)/(1 - n),
 SPHERA doc eq. 4.34, 2595.7 kg/m^3 for Table 1) or "saturated" (the paper's eq. 9 as
 printed, rho^s = rho_sat = 1750 kg/m^3 of Table 1, which lowers tau_c by a factor
@@ -43,9 +47,9 @@ from .properties import SedimentProperties
 from .shields import (CRITICAL_SHIELDS, critical_shear_stress_body, theta_cr_brownlie_body,
                       theta_cr_manenti_body, theta_cr_soulsby_whitehouse_body,
                       theta_cr_van_rijn_body)
-from .slope import k_beta_gamma_body, lift_drag_parameter_body
+from .slope import k_beta_body, k_beta_gamma_body, k_gamma_body, lift_drag_parameter_body
 
-__all__ = ["ErosionModel", "Shields", "ShieldsCriterion", "CURVE_IDS", "LOG_LAWS", "SHIELDS_DENSITIES",
+__all__ = ["ErosionModel", "Shields", "ShieldsCriterion", "CURVE_IDS", "LOG_LAWS", "SHIELDS_DENSITIES", "SLOPE_LAWS",
            "shear_threshold_body", "shields_body"]
 
 CURVE_IDS = {name: k for k, name in enumerate(CRITICAL_SHIELDS)}
@@ -56,6 +60,9 @@ LOG_LAWS = {"default": LogLaw, "sphera": LogLaw.sphera}
 
 SHIELDS_DENSITIES = ("grain", "saturated")
 """Values of the scene key ``shields_density`` (module docstring); the first is the default."""
+
+SLOPE_LAWS = ("seminara", "paper")
+"""Values of the scene key ``slope_law`` (module docstring); the first is the default."""
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -70,6 +77,7 @@ class ShieldsCriterion(Term):
     slope: bool
     log_law: str
     shields_density: str = "grain"
+    slope_law: str = "seminara"
     name = "erosion criterion (Shields)"
     kind = "sediment"
     equation = ("exposed grain -> eroded if rho_b u*^2 > k theta_cr(Re*) (rho_grain - rho_w) g d50,"
@@ -79,14 +87,21 @@ class ShieldsCriterion(Term):
     def parameters(self):
         out = super().parameters()
         if self.shields_density == SHIELDS_DENSITIES[0]:
-            del out["shields_density"]          # the default: the plan reads as before
+            del out["shields_density"]          # the defaults: the plan reads as before
+        if self.slope_law == SLOPE_LAWS[0]:
+            del out["slope_law"]
         return out
 
     def describe(self):
         return (f"{super().describe()}; curve {self.curve!r}, d50 = {self.d50:g} m, k_s = "
                 f"{self.ks:g} m, rho_grain = {self.rho_grain:.1f} kg/m3, phi = {self.phi_deg:g} deg, "
                 f"slope factors {'on' if self.slope else 'off'}, log law {self.log_law!r}"
-                + _density_note(self.shields_density))
+                + _density_note(self.shields_density) + _slope_note(self.slope_law))
+
+
+def _slope_note(law: str) -> str:
+    return ("" if law == SLOPE_LAWS[0] else
+            "; the paper's slope factors k_beta k_gamma in place of Seminara et al.'s combined k")
 
 
 def _density_note(choice: str) -> str:
@@ -109,6 +124,7 @@ class Shields(ErosionModel):
     slope: bool = True
     lift: bool = True
     shields_density: str = "grain"
+    slope_law: str = "seminara"
     key = "shields"
     name = ShieldsCriterion.name
     equation = ShieldsCriterion.equation
@@ -126,6 +142,9 @@ class Shields(ErosionModel):
         if self.shields_density not in SHIELDS_DENSITIES:
             raise ValueError(f"{owner}: shields_density must be one of "
                              f"{', '.join(map(repr, SHIELDS_DENSITIES))}, got {self.shields_density!r}")
+        if self.slope_law not in SLOPE_LAWS:
+            raise ValueError(f"{owner}: slope_law must be one of "
+                             f"{', '.join(map(repr, SLOPE_LAWS))}, got {self.slope_law!r}")
 
     # ---- the scene ---------------------------------------------------------------------
     @classmethod
@@ -133,6 +152,7 @@ class Shields(ErosionModel):
         return {"curve": c.get("curve", str, "manenti", choices=tuple(CRITICAL_SHIELDS)),
                 "log_law": c.get("log_law", str, "default", choices=tuple(LOG_LAWS)),
                 "slope": c.get("slope", bool, True),
+                "slope_law": c.get("slope_law", str, SLOPE_LAWS[0], choices=SLOPE_LAWS),
                 "shields_density": c.get("shields_density", str, SHIELDS_DENSITIES[0],
                                          choices=SHIELDS_DENSITIES)}
 
@@ -145,7 +165,8 @@ class Shields(ErosionModel):
         o = dict(erosion.options)
         return {"properties": erosion.properties, "curve": o["curve"], "slope": o["slope"],
                 "law": LOG_LAWS[o["log_law"]](),
-                "shields_density": o.get("shields_density", SHIELDS_DENSITIES[0])}
+                "shields_density": o.get("shields_density", SHIELDS_DENSITIES[0]),
+                "slope_law": o.get("slope_law", SLOPE_LAWS[0])}
 
     @property
     def law_name(self) -> str:
@@ -160,16 +181,18 @@ class Shields(ErosionModel):
 
     # ---- the body ----------------------------------------------------------------------
     def params(self) -> tuple[float, ...]:
-        """(d50, ks, shields_rho, rho_w, g, phi, D*, curve id, slope, lift, *LogLaw.params())."""
+        """(d50, ks, shields_rho, rho_w, g, phi, D*, curve id, slope, k form, *LogLaw.params());
+        k form: 0 Seminara without lift, 1 Seminara with lift, 2 the paper's k_beta k_gamma."""
         s = self.properties
+        form = 2.0 if self.slope_law == "paper" else float(self.lift)
         return (s.d50, s.ks, self.shields_rho, s.rho_w, s.g, s.phi, s.d_star,
-                float(CURVE_IDS[self.curve]), float(self.slope), float(self.lift)) + self.law.params()
+                float(CURVE_IDS[self.curve]), float(self.slope), form) + self.law.params()
 
     def term(self):
         s = self.properties
         return ShieldsCriterion(curve=self.curve, d50=s.d50, ks=s.ks, rho_grain=s.rho_grain,
                                 phi_deg=s.angle_of_repose_deg, slope=self.slope, log_law=self.law_name,
-                                shields_density=self.shields_density)
+                                shields_density=self.shields_density, slope_law=self.slope_law)
 
     def critical_speed(self, z: float, *, nu: float | None = None, rho: float | None = None) -> float:
         """The partner speed U [m/s] at distance z [m] above a flat bed at which
@@ -196,7 +219,7 @@ class Shields(ErosionModel):
         return (f"{super().describe()}; curve {self.curve!r}, d50 = {s.d50:g} m, "
                 f"k_s = {s.ks:g} m, rho_grain = {s.rho_grain:.1f} kg/m3, phi = "
                 f"{s.angle_of_repose_deg:g} deg, slope factors {'on' if self.slope else 'off'}"
-                + _density_note(self.shields_density))
+                + _density_note(self.shields_density) + _slope_note(self.slope_law))
 
 
 @numba.njit(cache=True)
@@ -215,7 +238,7 @@ def shear_threshold_body(U, z, nu_b, rho_b, beta, gamma, speed_b, P):
     """(tau_b, tau_c) [Pa] of the module docstring; P = Shields.params(). Without a
     tangential speed or a distance: (0, inf), i.e. no shear."""
     d50, ks, rho_s, rho_w, g, phi, d_star = P[0], P[1], P[2], P[3], P[4], P[5], P[6]
-    curve, slope, lift = int(P[7]), P[8] > 0.0, P[9] > 0.0
+    curve, slope, paper, lift = int(P[7]), P[8] > 0.0, P[9] > 1.5, 0.5 < P[9] < 1.5
     law = P[10:]
     if not (U > 0.0 and z > 0.0):
         return 0.0, math.inf
@@ -223,7 +246,9 @@ def shear_threshold_body(U, z, nu_b, rho_b, beta, gamma, speed_b, P):
     tau_b = bed_shear_stress_body(rho_b, u_star)
     theta = _theta_cr(curve, u_star * d50 / nu_b, d_star)
     tau_c = critical_shear_stress_body(theta, rho_s, rho_w, g, d50)
-    if slope:
+    if slope and paper:
+        tau_c *= k_beta_body(beta, phi) * k_gamma_body(gamma, phi)
+    elif slope:
         delta = 0.0
         if lift and gamma != 0.0 and speed_b > 0.0:
             delta = lift_drag_parameter_body(u_star, speed_b, z, d50, nu_b, phi, law[0])

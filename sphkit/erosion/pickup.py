@@ -122,6 +122,7 @@ class VanRijnPickup(Shields):
         return VanRijnPickupTerm(curve=self.curve, d50=s.d50, ks=s.ks, rho_grain=s.rho_grain,
                                  phi_deg=s.angle_of_repose_deg, slope=self.slope,
                                  log_law=self.law_name, shields_density=self.shields_density,
+                                 slope_law=self.slope_law,
                                  grain_size=self.grain_size,
                                  porosity=s.porosity)
 
