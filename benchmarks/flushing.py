@@ -14,7 +14,8 @@ it) and writes, next to this script (``benchmarks/results/``):
 * ``flushing_profile.png``: the bed profile at t = 0, 9 s and 11 s (or the last frame)
   with the water surface, 2D and (y-averaged) 3D;
 * ``flushing_drained.png``: drained volume per metre of width against q0 t;
-* ``flushing_fields_9s.png``: pressure and speed at t = 9 s (2D).
+* ``flushing_fields_9s.png``, ``flushing_fields_9s_3d.png``: pressure and speed at t = 9 s
+  (3D: the middle layer across the slab), colours within the 0.5th-99.5th percentiles.
 
 ``--time-steps N`` also times N steps of each built-in scene from t = 0 (after one warm-up
 step) with each ``--threads`` count (a fresh interpreter per count, so that numba's
@@ -29,6 +30,7 @@ import os
 import platform
 import shlex
 import sys
+import tomllib
 from pathlib import Path
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
@@ -62,7 +64,7 @@ def summarise(path, label, per_width):
     x0, z0 = bed_profile(path, 0.0)
     x1, z1 = bed_profile(path, float(times[-1]))
     near = (x1 > 0.3) & (x1 < 0.41)
-    return {"label": label, "per_width": per_width, "t": float(times[-1]), "status": attrs.get("status", "running"),
+    return {"label": label, "path": path, "per_width": per_width, "t": float(times[-1]), "status": attrs.get("status", "running"),
             "steps": steps, "wall_s": wall, "particles": n, "limits": limits,
             "rate": n * steps / wall if wall > 0 else float("nan"),
             "hist": hist, "volume": vol, "balance": mass_balance_error(hist), "states": states,
@@ -131,25 +133,50 @@ def plot(runs, out, run2d):
     fig.savefig(out / "flushing_drained.png", dpi=120)
     plt.close(fig)
 
-    with open_run(run2d) as run:
-        if run.times[-1] < 9.0:
+    for r in runs:
+        if r["label"] in ("2D", "3D"):
+            plot_fields(r["path"], r["label"], out / f"flushing_fields_9s{'' if r['label'] == '2D' else '_3d'}.png")
+
+
+def plot_fields(path, label, png, t=9.0):
+    """Pressure and speed at the frame nearest ``t`` (3D: the particles of the middle
+    layer across the slab, |y - y_mid| < dx/2), the pressure's colours from the 0.5th to
+    the 99.5th percentile so that a few intake spikes do not hide the bed's lithostatic
+    gradient (the range is in the title)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    with open_run(path) as run:
+        if run.times[-1] < t:
             return
-        k = int(np.argmin(np.abs(run.times - 9.0)))
+        k = int(np.argmin(np.abs(run.times - t)))
         f = run.frame(k)
-        t9 = run.times[k]
+        t9, dx = run.times[k], tomllib.loads(run.scene_text)["numerics"]["dx"]
     keep = (f["mass"] > 0) & (f["state"] != 3)
-    x, z = f["points"][keep, 0], f["points"][keep, 1]
+    x = f["points"][keep]
+    if label == "3D":
+        y = x[:, 1]
+        mid = 0.5 * (y.min() + y.max())
+        layer = np.abs(y - mid) < 0.5 * dx
+        x, idx = x[layer][:, [0, 2]], np.flatnonzero(keep)[layer]
+    else:
+        x, idx = x[:, :2], np.flatnonzero(keep)
+    pressure, speed = f["pressure"][idx] / 1e3, np.linalg.norm(f["velocity"][idx], axis=1)
+    lo, hi = np.percentile(pressure, [0.5, 99.5])
     fig, axes = plt.subplots(1, 2, figsize=(9, 5), sharey=True)
-    for ax, values, name in ((axes[0], f["pressure"][keep] / 1e3, "pressure [kPa]"),
-                             (axes[1], np.linalg.norm(f["velocity"][keep], axis=1), "speed [m/s]")):
-        sc = ax.scatter(x, z, c=values, s=4, cmap="viridis")
+    for ax, values, name, clim in ((axes[0], pressure, "pressure [kPa]", (lo, hi)),
+                                   (axes[1], speed, "speed [m/s]", (None, None))):
+        sc = ax.scatter(x[:, 0], x[:, 1], c=values, s=4, cmap="viridis", vmin=clim[0], vmax=clim[1])
         fig.colorbar(sc, ax=ax, label=name)
         ax.set_aspect("equal")
         ax.set_xlabel("x [m]")
     axes[0].set_ylabel("z [m]")
-    fig.suptitle(f"flushing-2d at t = {t9:.3g} s")
+    where = "middle layer across the slab" if label == "3D" else "all particles"
+    fig.suptitle(f"flushing {label} at t = {t9:.3g} s ({where}); pressure colours "
+                 f"{lo:.1f} to {hi:.1f} kPa (0.5th-99.5th percentile of {pressure.min():.1f} to "
+                 f"{pressure.max():.1f})", fontsize=9)
     fig.tight_layout()
-    fig.savefig(out / "flushing_fields_9s.png", dpi=120)
+    fig.savefig(png, dpi=120)
     plt.close(fig)
 
 
@@ -206,8 +233,9 @@ def report(runs, command, timings=(), note=""):
             lines.append(f"| {scene} | {threads} | {n} | {steps} | {wall:.1f} | {n * steps / wall:.3g} | {implied} |")
         lines.append("")
     lines += ["![profile](flushing_profile.png)", "", "![drained](flushing_drained.png)", ""]
-    if (RESULTS / "flushing_fields_9s.png").exists():
-        lines += ["![fields at 9 s](flushing_fields_9s.png)", ""]
+    for name in ("flushing_fields_9s.png", "flushing_fields_9s_3d.png"):
+        if (RESULTS / name).exists():
+            lines += [f"![fields at 9 s]({name})", ""]
     return "\n".join(lines)
 
 
