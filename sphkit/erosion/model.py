@@ -49,8 +49,8 @@ from .shields import (CRITICAL_SHIELDS, critical_shear_stress_body, theta_cr_bro
                       theta_cr_van_rijn_body)
 from .slope import k_beta_body, k_beta_gamma_body, k_gamma_body, lift_drag_parameter_body
 
-__all__ = ["ErosionModel", "Shields", "ShieldsCriterion", "CURVE_IDS", "LOG_LAWS", "SHIELDS_DENSITIES", "SLOPE_LAWS",
-           "shear_threshold_body", "shields_body"]
+__all__ = ["ErosionModel", "Shields", "ShieldsCriterion", "CURVE_IDS", "LOG_LAWS", "SHIELDS_DENSITIES",
+           "SLOPE_LAWS", "shear_threshold_body", "shields_body"]
 
 CURVE_IDS = {name: k for k, name in enumerate(CRITICAL_SHIELDS)}
 """Curve name -> the integer the numba body switches on (order of CRITICAL_SHIELDS)."""
