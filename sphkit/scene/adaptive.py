@@ -58,6 +58,10 @@ def check_adaptive(top: Checker, phases, walls) -> None:
         if "delta-sph" in p.terms_add:
             top.problems.add(f"{where}.terms.add.delta-sph", f"expected no delta-SPH with h = "
                                                              f"{mode!r} (it uses the scene's h)")
+        if mode == "grad-h" and "artificial-viscosity-signal" in p.terms_add:
+            top.problems.add(f"{where}.terms.add.artificial-viscosity-signal",
+                             "expected no signal-velocity viscosity with h = 'grad-h' (the grad-h "
+                             "energy equation carries the Monaghan viscosity's heating)")
         if mode == "grad-h" and "viscosity-switch" in p.terms_add:
             top.problems.add(f"{where}.terms.add.viscosity-switch",
                              "expected no viscosity switch with h = 'grad-h' (its source term reads "

@@ -44,6 +44,11 @@ def terms_table(c: Checker, phase: dict | None = None) -> dict:
                             f"{k} = {v!r}" for k, v in (phase or {}).items()))
                     ok = False
             o.done()
+        if "viscosity-switch" in add and "artificial-viscosity-signal" in add:
+            a.error("artificial-viscosity-signal", "either the viscosity switch or the "
+                    "signal-velocity viscosity, not both (each replaces the Monaghan viscosity)",
+                    "both")
+            ok = False
         a.done()
     c.done()
     if not ok:

@@ -16,6 +16,7 @@ from .momentum import ArtificialViscosity, PressureGradient
 from .smoothing import (PressureSmoothing, PressureSmoothingSum, PressureSmoothingSumHydrostatic,
                         PressureSmoothingWalls)
 from .viscosity import LaminarViscosity, LaminarViscosityWall
+from .viscosity_signal import ArtificialViscositySignal, ViscousHeatingSignal
 from .viscosity_switch import ArtificialViscositySwitch, ViscousHeatingSwitch
 from .xsph import XSPH
 
@@ -26,11 +27,13 @@ BALANCE_TERMS: list[type[Term]] = [
     PressureGradientInterface,
     ArtificialViscosity,
     ArtificialViscositySwitch,
+    ArtificialViscositySignal,
     LaminarViscosityWall,
     LaminarViscosity,
     EnergyEquation,
     EnergyEquationSymmetric,
     ViscousHeatingSwitch,
+    ViscousHeatingSignal,
     ArtificialConductivity,
     XSPH,
     DeltaSPH,
@@ -61,5 +64,5 @@ __all__ = [
     "PressureGradientInterface", "PressureSmoothing", "PressureSmoothingSum",
     "PressureSmoothingSumHydrostatic", "PressureSmoothingWalls", "LaminarViscosity",
     "LaminarViscosityWall", "XSPH", "ArtificialViscositySwitch",
-    "ViscousHeatingSwitch",
+    "ViscousHeatingSwitch", "ArtificialViscositySignal", "ViscousHeatingSignal",
 ]

@@ -42,6 +42,7 @@ from dataclasses import dataclass
 from typing import Any, ClassVar
 
 SWITCH_KEY = "viscosity-switch"     # the scene key of the artificial-viscosity switch
+SIGNAL_KEY = "artificial-viscosity-signal"      # ... of the signal-velocity viscosity
 
 
 @dataclass(frozen=True)
@@ -90,6 +91,14 @@ class Pair:
         the momentum and in the energy equation. Against wall particles: never."""
         return (not self.wall and SWITCH_KEY in getattr(self.a, "terms_add", {})
                 and SWITCH_KEY in getattr(self.b, "terms_add", {}))
+
+    @property
+    def signal(self) -> bool:
+        """Both fluid phases asked for the signal-velocity viscosity (key
+        ``artificial-viscosity-signal``, :mod:`sphkit.terms.viscosity_signal`), which then
+        replaces the Monaghan (1992) one in the momentum and in the energy equation."""
+        return (not self.wall and SIGNAL_KEY in getattr(self.a, "terms_add", {})
+                and SIGNAL_KEY in getattr(self.b, "terms_add", {}))
 
     @property
     def alpha(self) -> float:

@@ -105,13 +105,13 @@ class EnergyEquation(Term):
     def declare(cls, pair, options):
         """For every phase whose equation of state depends on the internal energy, with
         the pair's artificial-viscosity coefficients (its viscous heating). Where both
-        phases take the viscosity switch, the pressure work alone (``switched_form``):
-        the switch's heating term adds the viscous part with the per-particle alpha
-        (:mod:`sphkit.terms.viscosity_switch`)."""
+        phases take the viscosity switch or the signal-velocity viscosity, the pressure
+        work alone (``switched_form``): their heating term adds the viscous part
+        (:mod:`sphkit.terms.viscosity_switch`, :mod:`sphkit.terms.viscosity_signal`)."""
         if pair.a.eos.needs_energy:
             if pair.any_grad_h:         # the work of the grad-h pair force (Omega_i = 1 at a
                 return cls._grad_h_form(pair)       # row beside a grad-h phase)
-            if pair.switched:
+            if pair.switched or pair.signal:        # their viscous heating is a term of its own
                 return cls.switched_form(alpha=0.0, beta=0.0, h=pair.h)
             kind = cls.adaptive_form if pair.adaptive else cls
             return kind(alpha=pair.alpha, beta=pair.beta, h=pair.h)
@@ -165,22 +165,23 @@ class EnergyEquationSymmetricAdaptive(EnergyEquationSymmetric):
 
 @dataclass(frozen=True, kw_only=True)
 class EnergyWork(EnergyEquation):
-    """The compatible form's pressure work alone, for pairs whose viscous heating the
-    viscosity switch adds (alpha = beta = 0 here; h unused)."""
+    """The compatible form's pressure work alone, for pairs whose viscous heating a term
+    of its own adds: the viscosity switch's or the signal-velocity viscosity's (alpha =
+    beta = 0 here; h unused)."""
 
     reads = ("m", "rho", "p", "v")
     body = _energy_work_pair
-    equation = "de_i/dt = sum_j m_j p_i/rho_i^2 v_ij . grad_i W_ij (+ the switched viscous heating)"
+    equation = "de_i/dt = sum_j m_j p_i/rho_i^2 v_ij . grad_i W_ij (+ the viscous heating term)"
 
 
 @dataclass(frozen=True, kw_only=True)
 class EnergyWorkSymmetric(EnergyEquationSymmetric):
-    """The symmetric form's pressure work alone (viscosity switch, as :class:`EnergyWork`)."""
+    """The symmetric form's pressure work alone (as :class:`EnergyWork`)."""
 
     reads = ("m", "rho", "p", "v")
     body = _energy_work_symmetric_pair
     equation = ("de_i/dt = 1/2 sum_j m_j (p_i/rho_i^2 + p_j/rho_j^2) v_ij . grad_i W_ij "
-                "(+ the switched viscous heating)")
+                "(+ the viscous heating term)")
 
 
 EnergyEquation.adaptive_form = EnergyEquationAdaptive

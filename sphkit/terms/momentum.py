@@ -92,7 +92,7 @@ class ArtificialViscosity(Term):
         """Where the pair's mean alpha or beta is > 0, unless both phases take the
         switch (then :class:`~sphkit.terms.viscosity_switch.ArtificialViscositySwitch`
         acts instead)."""
-        if (pair.alpha > 0 or pair.beta > 0) and not pair.switched:
+        if (pair.alpha > 0 or pair.beta > 0) and not (pair.switched or pair.signal):
             kind = ArtificialViscosityAdaptive if pair.adaptive else cls
             return kind(alpha=pair.alpha, beta=pair.beta, h=pair.h)
         return None
