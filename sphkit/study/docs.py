@@ -39,13 +39,22 @@ def docs_variants(case) -> list[tuple[str, ...]]:
     return out
 
 
-def machine() -> str:
-    cpu = "unknown CPU"
+def cpu_model() -> str:
+    """The CPU's model name and its widest vector extension, e.g. "AMD EPYC (AVX2, no
+    AVX-512)": the pair loops' gathers pay off on AVX-512 much more than on AVX2."""
     try:
-        cpu = next(l.split(":", 1)[1].strip() for l in Path("/proc/cpuinfo").read_text().splitlines()
-                   if l.startswith("model name"))
-    except (OSError, StopIteration):
-        pass
+        lines = Path("/proc/cpuinfo").read_text().splitlines()
+    except OSError:
+        return "unknown CPU"
+    model = next((l.split(":", 1)[1].strip() for l in lines if l.startswith("model name")), "unknown CPU")
+    flags = set(next((l.split(":", 1)[1].split() for l in lines if l.startswith("flags")), []))
+    vector = ("AVX-512" if "avx512f" in flags else "AVX2, no AVX-512" if "avx2" in flags
+              else "no AVX2")
+    return f"{model} ({vector})"
+
+
+def machine() -> str:
+    cpu = cpu_model()
     try:
         mem = next(int(l.split()[1]) for l in Path("/proc/meminfo").read_text().splitlines()
                    if l.startswith("MemTotal")) / 2**20
