@@ -189,6 +189,17 @@ def test_a_directory_is_not_a_scene(tmp_path):
         _exit2(_plan(path), "is a directory")
 
 
+def test_a_folder_named_like_a_built_in_scene_means_the_built_in_one(tmp_path, monkeypatch):
+    """``sphkit simulate dam-break-2d`` from a folder holding ``dam-break-2d/`` (a run's
+    output folder) loads the built-in scene; another folder is still not a scene."""
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "dam-break-2d").mkdir()
+    (tmp_path / "my-scene").mkdir()
+    assert load_scene("dam-break-2d").name == "dam-break-2d"
+    with pytest.raises(SceneError, match="is a directory"):
+        load_scene("my-scene")
+
+
 def test_unreadable_names(tmp_path):
     for name in ("x" * 5000, "a\0b", "x" * 5000 + ".toml"):
         _exit2(_plan(name), "error:")
