@@ -136,3 +136,30 @@ def test_gas_at_rest_in_a_closed_box_behaves_as_with_fixed_h():
         assert v < 1e-3 or v <= 1.1 * v_f
         assert abs(e) <= 1.1 * abs(e_f)
     assert abs(adaptive[1][1] - adaptive[0][1]) < 1e-4
+
+
+def test_resume_is_bit_identical_with_adaptive_h_and_walls(tmp_path):
+    """A gas square expanding into the empty half of a closed box (h grows at its edge,
+    so the element grid is rebuilt as the run goes): stopped half-way and resumed, the
+    frames are the same bits as the run straight through."""
+    from sphkit.io import open_run
+    from sphkit.runner import Runner
+    raw = gas_box(n=8)
+    raw["walls"]["upper"] = [1.6, 1.6]
+    raw["domain"] = {"lower": [-0.4, -0.4], "upper": [2.0, 2.0]}
+    raw["numerics"]["t_end"] = 0.6
+    raw["output"] = {"dt": 0.15}
+    scene = scene_from_dict(raw)
+    Runner(scene, tmp_path / "straight").run()
+    Runner(scene, tmp_path / "split", t_end=0.3).run()
+    Runner(scene, tmp_path / "split", resume=True).run()
+    with open_run(tmp_path / "straight") as a, open_run(tmp_path / "split") as b:
+        assert a.times.tolist() == b.times.tolist() and a.n_frames == 5
+        for k in range(a.n_frames):
+            fa, fb = a.frame(k), b.frame(k)
+            for name in ("points", "velocity", "density", "internal_energy"):
+                assert np.array_equal(fa[name], fb[name]), (k, name)
+    sim = Simulation(scene)
+    while sim.t < 0.6:
+        sim.step()
+    assert sim.runtime("walls").grid_radius > sim.runtime("walls").R      # the grid grew
