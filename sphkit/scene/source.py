@@ -37,12 +37,19 @@ def _exists(p: Path) -> bool:
         return False
 
 
+def _is_dir(p: Path) -> bool:
+    try:
+        return p.is_dir()
+    except (OSError, ValueError):
+        return False
+
+
 def resolve_scene(name_or_path: str) -> Path:
     """The scene file a name or path means: an existing file (or any ``.toml`` path), else
     the built-in scene of that name. A directory named like a built-in scene (the default
     output folder of ``sphkit simulate NAME`` is ``runs/NAME``) means the built-in one."""
     p = Path(name_or_path)
-    if p.is_dir() and name_or_path in builtin_scenes():
+    if name_or_path in builtin_scenes() and _is_dir(p):
         return builtin_scenes()[name_or_path]
     if p.suffix == ".toml" or _exists(p):
         if not _exists(p):
