@@ -27,7 +27,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import platform
 import shlex
 import sys
 import tomllib
@@ -39,6 +38,7 @@ import numpy as np  # noqa: E402
 
 from sphkit.erosion.interface import STATE_NAMES  # noqa: E402
 from sphkit.io import open_run  # noqa: E402
+from sphkit.study.docs import cpu_model  # noqa: E402
 from sphkit.validation.flushing import (bed_profile, mass_balance_error,  # noqa: E402
                                         outlet_history, water_surface)
 
@@ -180,9 +180,40 @@ def plot_fields(path, label, png, t=9.0):
     plt.close(fig)
 
 
+def intake_columns(path, t=9.0, wall=0.41):
+    """Markdown rows, per bed column of width 2h (from x = 0) in the last 0.1 m before the
+    wall, at the frame nearest t: the bed top, the lowest liquid particle above it (the
+    reference of eq. 13's bed pressure, sphkit.erosion.interface.column_references) and
+    its pressure, and the bed grains' pressures, so that a column whose grains show a
+    spike can be traced to its reference."""
+    with open_run(path) as run:
+        k = int(np.argmin(np.abs(run.times - t)))
+        f, tk = run.frame(k), run.times[k]
+        dim = tomllib.loads(run.scene_text)["dimension"]
+    x, p, st, m = f["points"], f["pressure"] / 1e3, f["state"], f["mass"]
+    z = x[:, dim - 1]
+    col = np.floor(x[:, 0] / WIDTH).astype(int)
+    bed = (st == 0) | (st == 1)
+    liquid = ((st == -1) | (st == 2)) & (m > 0) & (x[:, 0] < wall)
+    rows = ["| t [s] | column x [m] | bed top z [m] | reference z [m] | reference p [kPa] "
+            "| bed grains p [kPa]: min / median / max |", "|---|---|---|---|---|---|"]
+    for c in range(int((wall - 0.1) / WIDTH), int(np.ceil(wall / WIDTH))):
+        g = bed & (col == c)
+        if not g.any():
+            continue
+        top = z[g].max()
+        above = np.flatnonzero(liquid & (col == c) & (z >= top))
+        ref = above[np.argmin(z[above])] if len(above) else -1
+        q = np.percentile(p[g], [0, 50, 100])
+        rows.append(f"| {tk:.3g} | {c * WIDTH:.3f}-{(c + 1) * WIDTH:.3f} | {top:.3f} | "
+                    + (f"{z[ref]:.3f} | {p[ref]:.2f}" if ref >= 0 else "- | -")
+                    + f" | {q[0]:.2f} / {q[1]:.2f} / {q[2]:.2f} |")
+    return rows
+
+
 def report(runs, command, timings=(), note=""):
     lines = ["# Sediment flushing: 2D and 3D runs", "",
-             f"Machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores. "
+             f"Machine: {cpu_model()}, {os.cpu_count()} cores. "
              + (note + " " if note else "") + "Produced by:", "", "```", command, "```", "",
              "| run | t reached [s] | status | particles | steps | dt limit (steps) | wall [s] | particle-steps/s |",
              "|---|---|---|---|---|---|---|---|"]
@@ -221,6 +252,11 @@ def report(runs, command, timings=(), note=""):
         cells = [f"{z[np.argmin(np.abs(x - a))]:.3f}" if np.min(np.abs(x - a)) < 1e-6 else "" for a in near]
         lines.append(f"| {r['label']} | {r['t']:.3g} | " + " | ".join(cells) + " |")
     lines.append("")
+    for r in runs:
+        if r["label"] in ("2D", "3D") and r["t"] >= 9.0:
+            lines += [f"**{r['label']}**, bed columns before the wall at 9 s and the reference of "
+                      "their bed pressure (eq. 13: the lowest liquid particle above the column's "
+                      "bed top):", "", *intake_columns(r["path"]), ""]
     if timings:
         lines += ["Timed segments (steps from t = 0 of the built-in scenes, current code; the full "
                   "runs above may predate it). The implied time to 11 s uses the run's own step "
