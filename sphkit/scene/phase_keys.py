@@ -12,6 +12,7 @@ def terms_table(c: Checker, phase: dict | None = None) -> dict:
     each term checks (:meth:`~sphkit.terms.Term.check_options`, with ``phase``: the
     phase's keys read so far, e.g. its artificial viscosity alpha and beta)."""
     from ..terms import BALANCE_TERMS
+    from ..terms.base import SIGNAL_KEY, SWITCH_KEY
     keys = {cls.key: cls for cls in BALANCE_TERMS}
     known = ", ".join(repr(k) for k in keys)
     remove = c.get("remove", list, [])
@@ -44,8 +45,8 @@ def terms_table(c: Checker, phase: dict | None = None) -> dict:
                             f"{k} = {v!r}" for k, v in (phase or {}).items()))
                     ok = False
             o.done()
-        if "viscosity-switch" in add and "artificial-viscosity-signal" in add:
-            a.error("artificial-viscosity-signal", "either the viscosity switch or the "
+        if SWITCH_KEY in add and SIGNAL_KEY in add:
+            a.error(SIGNAL_KEY, "either the viscosity switch or the "
                     "signal-velocity viscosity, not both (each replaces the Monaghan viscosity)",
                     "both")
             ok = False
