@@ -8,7 +8,8 @@ when the bed can go on along a bottom-outlet duct?
         [--run3d runs/flushing-duct-3d] [--t 11]
 
 Writes ``benchmarks/results/FLUSHING_DUCT.md`` (and prints it) and
-``benchmarks/results/flushing_duct_profile.png``:
+``benchmarks/results/flushing_duct_profile.png`` (``--name NAME``: ``NAME.md`` and
+``name_profile.png``, for a variant of the duct scene):
 
 * per run: last frame, status, steps, wall time, drained water and sediment [kg per metre of
   width] and drained volume against q0 t, the mass-balance error;
@@ -230,14 +231,16 @@ def main(argv=None):
     ap.add_argument("--old", required=True, help="flushing-2d result folder")
     ap.add_argument("--run3d", default="", help="flushing-duct-3d result folder (the last frame is used)")
     ap.add_argument("--t", type=float, default=11.0, help="time of the comparison [s]")
+    ap.add_argument("--name", default="FLUSHING_DUCT",
+                    help="report name: NAME.md and NAME_profile.png in benchmarks/results (lower case)")
     args = ap.parse_args(argv)
     duct, old = run_numbers(args.duct, args.t), run_numbers(args.old, args.t)
     r3 = run_numbers(args.run3d, 1e9, per_width=THICKNESS) if args.run3d else None
     command = "python benchmarks/flushing_duct.py " + " ".join(argv if argv is not None else sys.argv[1:])
     text = report(old, duct, r3, command)
     RESULTS.mkdir(exist_ok=True)
-    (RESULTS / "FLUSHING_DUCT.md").write_text(text)
-    plot(old, duct, r3, RESULTS / "flushing_duct_profile.png")
+    (RESULTS / f"{args.name}.md").write_text(text)
+    plot(old, duct, r3, RESULTS / f"{args.name.lower()}_profile.png")
     print(text)
 
 
