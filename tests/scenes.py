@@ -96,3 +96,22 @@ def draining_tank(*, dx=0.02, discharge=0.02, buffer=0.06, t_end=0.5):
         "outlets": [{"name": "gate", "lower": [0.3, 0.0], "upper": [0.6, 0.1],
                      "discharge": discharge, "direction": [1.0, 0.0], "buffer": buffer}],
     }
+
+
+def assert_resume_bit_identical(scene, tmp_path, t_split, n_frames,
+                                fields=("points", "velocity", "density", "internal_energy")):
+    """Run ``scene`` straight through and stopped at ``t_split`` then resumed: the same
+    frame times (``n_frames`` of them) and the same bits in ``fields`` of every frame."""
+    import numpy as np
+
+    from sphkit.io import open_run
+    from sphkit.runner import Runner
+    Runner(scene, tmp_path / "straight").run()
+    Runner(scene, tmp_path / "split", t_end=t_split).run()
+    Runner(scene, tmp_path / "split", resume=True).run()
+    with open_run(tmp_path / "straight") as a, open_run(tmp_path / "split") as b:
+        assert a.times.tolist() == b.times.tolist() and a.n_frames == n_frames
+        for k in range(a.n_frames):
+            fa, fb = a.frame(k), b.frame(k)
+            for name in fields:
+                assert np.array_equal(fa[name], fb[name]), (k, name)

@@ -14,12 +14,11 @@ import pytest
 from hypothesis import given, settings, strategies as st
 
 from sphkit.grad_h import TOL
-from sphkit.io import open_run
 from sphkit.plan import assemble
-from sphkit.runner import Runner
 from sphkit.scene import SceneError, scene_from_dict
 from sphkit.solver import Simulation
 
+from scenes import assert_resume_bit_identical
 from test_variable_h import gas_blob
 
 
@@ -269,13 +268,4 @@ def test_resume_is_bit_identical_with_grad_h(tmp_path):
     raw = grad_h_blob(n=8)
     raw["numerics"]["t_end"] = 0.02
     raw["output"] = {"dt": 0.005}
-    scene = scene_from_dict(raw)
-    Runner(scene, tmp_path / "straight").run()
-    Runner(scene, tmp_path / "split", t_end=0.01).run()
-    Runner(scene, tmp_path / "split", resume=True).run()
-    with open_run(tmp_path / "straight") as a, open_run(tmp_path / "split") as b:
-        assert a.times.tolist() == b.times.tolist() and a.n_frames == 5
-        for k in range(a.n_frames):
-            fa, fb = a.frame(k), b.frame(k)
-            for name in ("points", "velocity", "density", "internal_energy"):
-                assert np.array_equal(fa[name], fb[name]), (k, name)
+    assert_resume_bit_identical(scene_from_dict(raw), tmp_path, 0.01, 5)

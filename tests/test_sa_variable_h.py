@@ -15,6 +15,8 @@ from sphkit.kernels import kernel_from_name
 from sphkit.scene import scene_from_dict
 from sphkit.solver import Simulation
 
+from scenes import assert_resume_bit_identical
+
 
 def gas_box(dim=2, n=8, dx=0.1, adaptive=True):
     """Ideal gas filling a closed box of n^dim particles, semi-analytic walls."""
@@ -142,23 +144,13 @@ def test_resume_is_bit_identical_with_adaptive_h_and_walls(tmp_path):
     """A gas square expanding into the empty half of a closed box (h grows at its edge,
     so the element grid is rebuilt as the run goes): stopped half-way and resumed, the
     frames are the same bits as the run straight through."""
-    from sphkit.io import open_run
-    from sphkit.runner import Runner
     raw = gas_box(n=8)
     raw["walls"]["upper"] = [1.6, 1.6]
     raw["domain"] = {"lower": [-0.4, -0.4], "upper": [2.0, 2.0]}
     raw["numerics"]["t_end"] = 0.6
     raw["output"] = {"dt": 0.15}
     scene = scene_from_dict(raw)
-    Runner(scene, tmp_path / "straight").run()
-    Runner(scene, tmp_path / "split", t_end=0.3).run()
-    Runner(scene, tmp_path / "split", resume=True).run()
-    with open_run(tmp_path / "straight") as a, open_run(tmp_path / "split") as b:
-        assert a.times.tolist() == b.times.tolist() and a.n_frames == 5
-        for k in range(a.n_frames):
-            fa, fb = a.frame(k), b.frame(k)
-            for name in ("points", "velocity", "density", "internal_energy"):
-                assert np.array_equal(fa[name], fb[name]), (k, name)
+    assert_resume_bit_identical(scene, tmp_path, 0.3, 5)
     sim = Simulation(scene)
     while sim.t < 0.6:
         sim.step()
