@@ -101,7 +101,7 @@ def time_rows(sim, rows_mask, repeat):
     best = np.inf
     for _ in range(repeat):
         t0 = time.process_time()
-        sa_rows._integrals(w.n, sim.F.x, sim.F.v, held, *w._geo, w.h, w._no_h, w.kid, w.R,
+        sa_rows._integrals(w.n, sim.F.x, sim.F.v, held, *w._geo, w.h, None, w.kid, w.R,
                            w.model.order,
                            w.geometry.group, w.geometry.open_edge, w.table, w.wedge,
                            np.ascontiguousarray(w.geometry.V), sim.R, 16 * numba.get_num_threads())

@@ -273,11 +273,13 @@ def _clear_row(i, om, G, M, L, TL, TLn, zeta, uw, KB, KG, nz):
 def _integrals(n, x, v, held, A, B, T, N, PN, lo, inv, dims, off, idx, h, hs, kid, R, order,
                group, open_edge, tab, wedge, V, out, chunks):
     """Integrals of every fluid particle into the rate fields of ``out`` (a
-    :class:`~sphkit.fields.Rates`), with the tables' h and support R, or with h_i = hs[i]
-    and R_i = R hs[i]/h where hs is not empty (per-particle h); the skipped ones
-    (``held``: bed grains and drained particles, SemiAnalyticRuntime.run) and those whose
-    grid cell lists no element get zeros (omega = 0: no wall terms; zeta = inf). The rows
-    are dealt to ``chunks`` strided sets, each with its own work arrays."""
+    :class:`~sphkit.fields.Rates`), with the tables' h and support R (``hs`` None), or
+    with h_i = hs[i] and R_i = R hs[i]/h (per-particle h; the ``hs is not None`` branch
+    is pruned before typing when hs is None, so a fixed-h plan compiles without it). The
+    skipped rows (``held``: bed grains and drained particles, SemiAnalyticRuntime.run)
+    and those whose grid cell lists no element get zeros (omega = 0: no wall terms;
+    zeta = inf). The rows are dealt to ``chunks`` strided sets, each with its own work
+    arrays."""
     # bound once, outside the parallel loop (stores through the named tuple inside a
     # prange body are not reliable in numba)
     om, G, M, L, TL, TLn = out.om, out.G, out.M, out.L, out.TL, out.TLn
@@ -300,7 +302,7 @@ def _integrals(n, x, v, held, A, B, T, N, PN, lo, inv, dims, off, idx, h, hs, ki
                 _clear_row(i, om, G, M, L, TL, TLn, zeta, uw, KB, KG, nz)
                 continue
             hi, s, Ri = h, 1.0, R
-            if hs.shape[0] > 0:
+            if hs is not None:
                 hi = hs[i]
                 s = h / hi
                 Ri = R * (hi / h)

@@ -61,8 +61,8 @@ def _crossing_candidates(x, x_prev, zeta, held, margin, R, period):
 
 @numba.njit(cache=True)
 def _max_damping(n, alpha, beta, phase, c, TLn, KG, h, hs, skip):
-    """max over rows not skipped of 2 alpha c h |tr TLn| + 8 beta h^2 KG, h = hs[i] if hs
-    is not empty (SemiAnalyticRuntime.max_damping_rate)."""
+    """max over rows not skipped of 2 alpha c h |tr TLn| + 8 beta h^2 KG, h = hs[i] unless
+    hs is None (SemiAnalyticRuntime.max_damping_rate)."""
     best = 0.0
     masked = len(skip) > 0
     dim = TLn.shape[1]
@@ -73,7 +73,9 @@ def _max_damping(n, alpha, beta, phase, c, TLn, KG, h, hs, skip):
         for a in range(dim):
             tr -= TLn[i, a, a]
         ph = phase[i]
-        hi = hs[i] if hs.shape[0] > 0 else h
+        hi = h
+        if hs is not None:
+            hi = hs[i]
         best = max(best, 2.0 * alpha[ph] * c[i] * hi * tr + 8.0 * beta[ph] * (hi * hi) * KG[i])
     return best
 
@@ -134,7 +136,6 @@ class SemiAnalyticRuntime(Runtime):
         self.grid = wg.ElementGrid.build(self.geometry, self.R)     # distances, crossings
         sim.notices += outlets_behind_walls(s, self.geometry, self.grid)
         self.per_particle_h = bool(sim.plan.adaptive)
-        self._no_h = np.zeros(0)
         self.kid = kernel_id(sim.plan.kernel)
         self.table = plane_table(sim.plan.kernel, s.h, d)
         # the edge table (a 2 x 2 stand-in: none, edges take the quadrature)
@@ -176,12 +177,12 @@ class SemiAnalyticRuntime(Runtime):
                      grid.dims, grid.offsets, grid.index)
 
     def _row_lengths(self, F):
-        """F.h with per-particle h, else an empty array (every row takes the scene's h).
+        """F.h with per-particle h, else None (every row takes the scene's h).
         The element grid of the integrals is then built for R 1.25^k, the smallest such
         radius (k >= 0) that holds the largest support: a function of the current lengths
         alone, so that a resumed run sums the same elements in the same order."""
         if not self.per_particle_h:
-            return self._no_h
+            return None
         reach = self.R / self.h * float(F.h[: self.n].max())
         k = max(0, math.ceil(math.log(reach / self.R) / math.log(1.25) - 1e-12))
         radius = self.R * 1.25**k
@@ -219,7 +220,7 @@ class SemiAnalyticRuntime(Runtime):
             gamma_i = 2 alpha c_i h |tr TLn_i| + 8 beta h^2 sum_e K3_e |min(u_n,e, 0)|,
 
         so that a step with gamma dt <= 1 cannot reverse u_n (h = h_i with per-particle h)."""
-        hs = F.h if self.per_particle_h else self._no_h
+        hs = F.h if self.per_particle_h else None
         return _max_damping(self.n, self.alpha, self.beta, F.phase, F.c, self.TLn, self.KG,
                             self.h, hs, skip)
 
