@@ -47,6 +47,16 @@ SKIN = 0.15                         # Verlet skin, as a fraction of the support 
 GROWTH = 0.15                       # adaptive h: growth of h a list absorbs (fraction)
 
 
+def _rows_of(scene, ranges, mode):
+    """The particle rows of the phases with ``h = mode`` and their eta, as arrays."""
+    rows, eta = [np.zeros(0, dtype=np.int64)], [np.zeros(0)]
+    for p, (lo, hi) in zip(scene.phases, ranges):
+        if p.h_mode == mode:
+            rows.append(np.arange(lo, hi, dtype=np.int64))
+            eta.append(np.full(hi - lo, p.eta or scene.h_over_dx))
+    return np.concatenate(rows), np.concatenate(eta)
+
+
 class SmoothingLength:
     """The smoothing length(s) of a simulation (``plan``, fields ``F``, phase ``ranges``)."""
 
@@ -63,17 +73,11 @@ class SmoothingLength:
             return
         self.kernel_args = (0.0, k.sigma(dim), k.sigma(dim))   # (unused, sigma_D, unused)
         # the rows whose h follows the integrated density ("adaptive"), and the grad-h rows
-        rows = {"adaptive": ([], []), "grad-h": ([], [])}
-        for p, (lo, hi) in zip(scene.phases, ranges):
-            if p.adaptive:
-                rows[p.h_mode][0].append(np.arange(lo, hi, dtype=np.int64))
-                rows[p.h_mode][1].append(np.full(hi - lo, p.eta or scene.h_over_dx))
-        self.rows, self.eta = (np.concatenate(a) if a else np.zeros(0, np.int64)
-                               for a in rows["adaptive"])
+        self.rows, self.eta = _rows_of(scene, ranges, "adaptive")
         F.h[:] = h
         self._set_h(F)
         if self.grad_h:
-            grad_rows, grad_eta = (np.concatenate(a) for a in rows["grad-h"])
+            grad_rows, grad_eta = _rows_of(scene, ranges, "grad-h")
             # the Newton iteration starts from eta (m/rho)^(1/D) of the initial density
             F.h[grad_rows] = grad_eta * (F.m[grad_rows] / F.rho[grad_rows]) ** (1.0 / dim)
             self.iteration = DensityIteration(grad_rows, grad_eta, dim, k)
