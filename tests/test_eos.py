@@ -285,6 +285,9 @@ def test_tait_small_deviation_precision():
         exact *= d_repr / d
         assert float(eos.pressure(rho)) == pytest.approx(exact, rel=1e-12)
         assert eos.pressure_body(rho, 0.0, eos.params()) == pytest.approx(exact, rel=1e-12)
+        p, c = eos.state_body(rho, 0.0, np.asarray(eos.params()))   # the gamma = 7 products
+        assert p == pytest.approx(exact, rel=1e-12)
+        assert c == pytest.approx(30.0 * (1.0 + d_repr) ** 3, rel=1e-14)
 
 
 def test_stiffened_gas_reduces_to_ideal_gas():
@@ -461,7 +464,8 @@ def test_eos_from_dict_errors(d, words):
 
 
 @settings(deadline=None, max_examples=50)
-@given(rho_ratio=st.floats(0.5, 2.0), c0=st.floats(1.0, 1e4), gamma=st.floats(1.0, 8.0))
+@given(rho_ratio=st.floats(0.5, 2.0), c0=st.floats(1.0, 1e4),
+       gamma=st.one_of(st.floats(1.0, 8.0), st.just(7.0)))
 def test_tait_fused_state_bodies_equal_separate_bodies(rho_ratio, c0, gamma):
     eos = Tait(rho0=1000.0, c0=c0, gamma=gamma)
     P = np.asarray(eos.params())

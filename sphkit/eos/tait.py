@@ -51,6 +51,13 @@ def _tait_state(rho, e, params):
     if not rho > 0.0:
         return math.nan, math.nan
     x = (rho - rho0) / rho0
+    if gamma == 7.0:
+        # water's exponent: r^7 - 1 = x (1 + r + ... + r^6) with r = 1 + x, c = c0 r^3;
+        # products only (no libm call) and no cancellation near r = 1
+        r = 1.0 + x
+        r3 = r * r * r
+        t = x * ((1.0 + r + r * r) * (1.0 + r3) + r3 * r3)
+        return B * t + p0, c0 * r3
     t = math.expm1(gamma * math.log1p(x))          # (rho/rho0)^gamma - 1
     return B * t + p0, c0 * math.sqrt((1.0 + t) / (1.0 + x))
 

@@ -25,10 +25,12 @@ def _pressure_pair(dx, r, w, dw, P, m_i, m_j, rho_i, rho_j, p_i, p_j):
 
 @njit(inline="always")
 def _monaghan_pi(vr, r, c_i, c_j, rho_i, rho_j, alpha, beta, h):
-    """Pi_ij of Monaghan (1992), vr = v_ij . x_ij; zero for receding pairs."""
-    if vr >= 0.0:
-        return 0.0
-    mu = h * vr / (r * r + 0.01 * h * h)
+    """Pi_ij of Monaghan (1992), vr = v_ij . x_ij; zero for receding pairs (vr >= 0).
+
+    mu_ij = h min(vr, 0) / (r^2 + 0.01 h^2) is zero for those, and so is Pi_ij: written
+    without a branch, the pair loops vectorise over a row's neighbours (LLVM does not
+    if-convert an early return that skips divisions)."""
+    mu = h * min(vr, 0.0) / (r * r + 0.01 * h * h)
     return (-alpha * 0.5 * (c_i + c_j) * mu + beta * mu * mu) / (0.5 * (rho_i + rho_j))
 
 

@@ -37,11 +37,10 @@ DEFAULT_BETA = 3.0
 
 @njit(inline="always")
 def _signal_pi(dx, r, v_i, v_j, c_i, c_j, rho_i, rho_j, alpha, beta):
-    """(v_ij . x_ij, Pi_ij) of the module docstring."""
+    """(v_ij . x_ij, Pi_ij) of the module docstring; w = min(v_ij . x_ij / r, 0), so
+    Pi_ij = 0 for receding pairs without a branch (the pair loops vectorise)."""
     vr = dot(sub(v_i, v_j), dx)
-    w = vr / r
-    if w >= 0.0:
-        return vr, 0.0
+    w = min(vr / r, 0.0)
     vsig = c_i + c_j - beta * w
     return vr, -alpha * vsig * w / (rho_i + rho_j)          # alpha v_sig w / (2 rhobar)
 
