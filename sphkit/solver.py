@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .errors import SimulationError
-from .integrators import CARRIED_RATES, INTEGRATORS
+from .integrators import INTEGRATORS
 from .loops import fused, steps
 from .neighbours import AllPairs, CellList
 from .particles import initial_particles
@@ -347,12 +347,20 @@ class Simulation:
         for rt in self.runtimes:
             arrays.update(rt.state())
         if self.integrator.reuses_rates and self.rates_current:
-            for k in CARRIED_RATES:
+            for k in self._carried_rates():
                 arrays[f"rate_{k}"] = getattr(self.R, k).copy()
         arrays.update(self.integrator.state(self))
         arrays.update(self.verlet.arrays())
         return arrays, {"t": self.t, "step": self.step_count, "dt_prev": self.dt_prev,
                         "dt_first": self._dt_first}
+
+    def _carried_rates(self) -> tuple[str, ...]:
+        """The rate fields a checkpoint holds for an integrator that reuses the last
+        evaluation (pec): every rate field of the plan, not only the integrated ones
+        (CARRIED_RATES), since the next step also reads what the runtimes derived in that
+        evaluation (the semi-analytic wall's integrals set its time-step limit and its
+        implicit viscous blocks)."""
+        return tuple(k for k in self.R._fields if getattr(self.R, k).size)
 
     def load_state(self, arrays: dict, clock: dict):
         for k in self._state:
@@ -364,8 +372,9 @@ class Simulation:
             rt.load_state(arrays, float(clock["t"]))
         self.integrator.load_state(self, arrays)
         self.rates_current = False
-        if self.integrator.reuses_rates and all(f"rate_{k}" in arrays for k in CARRIED_RATES):
-            for k in CARRIED_RATES:
+        carried = self._carried_rates()
+        if self.integrator.reuses_rates and all(f"rate_{k}" in arrays for k in carried):
+            for k in carried:
                 getattr(self.R, k)[:] = arrays[f"rate_{k}"]
             self.rates_current = True
         self.t, self.step_count, self.dt_prev = float(clock["t"]), int(clock["step"]), float(clock["dt_prev"])

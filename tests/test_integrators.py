@@ -424,5 +424,5 @@ def test_a_schemes_own_scene_keys():
         {"verlet_steps": 40}
     with pytest.raises(SceneError, match=r"numerics\.verlet_steps.*integer > 0"):
         load_scene("dam-break-2d", ["numerics.integrator=verlet", "numerics.verlet_steps=0"])
-    with pytest.raises(SceneError, match=r"numerics\.verlet_steps.*'symplectic'.*'verlet'"):
+    with pytest.raises(SceneError, match=r"numerics\.verlet_steps.*'pec'.*'verlet'"):
         load_scene("dam-break-2d", ["numerics.verlet_steps=8"])

@@ -115,7 +115,7 @@ def test_run_attributes(coarse):
     assert a["steps"] == summary.steps > 0 and isinstance(a["steps"], int)
     assert a["particles"] == summary.particles == 716 and a["fluid_particles"] == 200
     assert a["wall_seconds"] >= a["compile_seconds"] >= 0.0
-    assert a["evaluations"] == 2 * a["steps"]                # symplectic: two per step
+    assert a["evaluations"] == a["steps"] + 1     # pec: one per step, one more at the start
     assert a["t_end"] == 0.045 and a["dt_limit"] in ("cfl", "force", "viscous")
 
 
@@ -131,8 +131,11 @@ def test_gauges(coarse):
         assert len(t) == len(g["pressure"]) == len(g["density"]) == len(g["velocity"])
         assert g["velocity"].shape == (len(t), 3)
         assert t[0] == 0.0 and np.all(np.diff(t) >= scene.gauge_dt * (1 - 1e-9))
+        # a sample at the first step end after each gauge time: at most gauge_dt + dt
+        # apart, dt < 1e-3 s here (C h / c0 = 0.3 x 0.13 / 62.6 = 6.2e-4 s)
+        assert np.all(np.diff(t) < scene.gauge_dt + 1e-3)
         assert t[-1] <= scene.t_end
-        assert len(t) >= 0.045 / 0.002 - 2
+        assert len(t) >= 0.045 / (0.002 + 1e-3)
     # no water near the right wall yet; hydrostatic pressure at the base of the column
     assert np.all(np.isnan(gauges["right-wall"]["pressure"]))
     p = gauges["base"]["pressure"]
@@ -286,7 +289,9 @@ def test_resumed_run_totals(tmp_path):
     Runner(scene, tmp_path, resume=True).run()                   # continue to t_end = 0.02
     with open_run(tmp_path) as run:
         assert run.times.tolist() == [0.0, 0.01, 0.02]
-        assert run.attrs["evaluations"] == 2 * run.attrs["steps"]
+        # pec: one evaluation per step and one at the start; the checkpoint carries the
+        # rates, so the resumed run adds none
+        assert run.attrs["evaluations"] == run.attrs["steps"] + 1
 
 
 # --------------------------------------------------------------------------------------
@@ -458,14 +463,21 @@ def test_check_on_fresh_simulation_flags_nan():
         sim.check()
 
 
-def test_checkpoint_holds_the_semi_analytic_wall_state():
+@pytest.mark.parametrize("alpha", [0.1, 1.0])
+def test_checkpoint_holds_the_semi_analytic_wall_state(alpha):
     """The wall model's own state (the positions of the previous evaluation, from which the
     elastic reaction reads whether a particle approaches) goes into the checkpoint, so a
-    resumed run starts from the same drift as the uninterrupted one."""
-    scene = load_scene("dam-break-2d", ["numerics.dx=0.1", "walls.model=semi-analytic"])
+    resumed run starts from the same drift as the uninterrupted one. With pec (the scene's
+    integrator) the step starts from the last evaluation, so its wall integrals go in too:
+    at alpha = 1 the wall's artificial-viscosity limit (from those integrals) sets dt."""
+    scene = load_scene("dam-break-2d", ["numerics.dx=0.1", "walls.model=semi-analytic",
+                                        f"phases.water.artificial_viscosity={{alpha={alpha}, beta=0.0}}"])
     a = Simulation(scene)
     for _ in range(30):
         a.step()
+    assert a.integrator.reuses_rates
+    assert (a.diag.dt_limit == "wall-av") == (alpha == 1.0)
+    a.update_pressure()             # as the runner does at the frame a checkpoint goes with
     arrays, clock = a.state()
     b = Simulation(scene)
     b.load_state(arrays, clock)
