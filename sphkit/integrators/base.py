@@ -23,8 +23,9 @@ from typing import ClassVar
 
 import numpy as np
 
-# Rates an integrator carries from one step to the next (checkpointed with the state when
-# ``reuses_rates``, so that a resumed run repeats the uninterrupted one).
+# Rates an integrator carries from one step to the next. A checkpoint of a scheme that
+# ``reuses_rates`` holds these and every other rate field of the plan (what the runtimes
+# derived in the last evaluation), so that a resumed run repeats the uninterrupted one.
 CARRIED_RATES = ("dv", "drho", "de", "xsph")
 
 
@@ -37,7 +38,7 @@ class Integrator:
     - ``name``: the scene's ``numerics.integrator``;
     - ``evaluations``: rate evaluations per step;
     - ``reuses_rates``: the step starts from the rates of the previous step (then
-      CARRIED_RATES go into checkpoints);
+      checkpoints hold every rate field, ``Simulation._carried_rates``);
     - ``diffusion_range``: the largest lambda dt for which the scheme is stable on
       dy/dt = -lambda y (module docstring);
     - ``options``: the scheme's own ``numerics`` keys, ``{key: Checker.get keywords}``;
